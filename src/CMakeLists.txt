@@ -1,0 +1,29 @@
+# Compiled host parts. Each library has its own folder and CMakeLists; their
+# public headers sit beside the sources under src/accelcal/<part>/ and are
+# installed to include/accelcal/<part>/.
+
+# Adds a static host library accelcal_<name>, exported as accelcal::<name>.
+function(accelcal_add_host_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;HEADERS" ${ARGN})
+  add_library(accelcal_${name} STATIC ${ARG_SOURCES} ${ARG_HEADERS})
+  add_library(accelcal::${name} ALIAS accelcal_${name})
+  set_target_properties(accelcal_${name} PROPERTIES EXPORT_NAME ${name}
+                                                    POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(
+    accelcal_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(accelcal_${name} PUBLIC accelcal::core)
+  accelcal_core_warnings(accelcal_${name})
+  install(FILES ${ARG_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/accelcal/${name})
+  set_property(GLOBAL APPEND PROPERTY ACCELCAL_EXPORTED_TARGETS accelcal_${name})
+endfunction()
+
+if(ACCELCAL_WITH_IO)
+  add_subdirectory(accelcal/io)
+endif()
+if(ACCELCAL_WITH_CERES)
+  add_subdirectory(accelcal/calibration)
+endif()
+if(ACCELCAL_WITH_LINUX_DRIVERS)
+  add_subdirectory(accelcal/linux)
+endif()

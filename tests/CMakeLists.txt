@@ -1,0 +1,48 @@
+find_package(GTest 1.12 REQUIRED)
+include(GoogleTest)
+
+# accelcal_add_test(NAME SOURCES a.cpp ... [LIBS lib ...] [CORE])
+# One GoogleTest executable; every TEST becomes a CTest test. CORE adds the
+# core's strict warnings (-Wconversion -Wdouble-promotion).
+function(accelcal_add_test name)
+  cmake_parse_arguments(ARG "CORE" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE accelcal::core ${ARG_LIBS} GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE ACCELCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(ARG_CORE)
+    accelcal_core_warnings(${name})
+  else()
+    accelcal_host_warnings(${name})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+endfunction()
+
+# Every public core header compiles on its own: one translation unit each,
+# with the core's strict warnings, so a header that forgets an include or
+# leans on another header's includes fails here.
+file(GLOB_RECURSE ACCELCAL_CORE_HEADERS CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/include/accelcal/*.hpp)
+set(_header_tus)
+foreach(header ${ACCELCAL_CORE_HEADERS})
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR}/include ${header})
+  string(MAKE_C_IDENTIFIER ${rel} id)
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_compile/${id}.cpp)
+  file(CONFIGURE OUTPUT ${tu} CONTENT "#include \"${rel}\"\n#include \"${rel}\"\nint accelcal_header_${id}();\nint accelcal_header_${id}() { return 0; }\n")
+  list(APPEND _header_tus ${tu})
+endforeach()
+add_library(accelcal_header_compile OBJECT ${_header_tus})
+target_link_libraries(accelcal_header_compile PRIVATE accelcal::core)
+target_compile_options(accelcal_header_compile PRIVATE -fno-exceptions -fno-rtti)
+accelcal_core_warnings(accelcal_header_compile)
+
+foreach(area core io calibration linux e2e)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()
+
+if(ACCELCAL_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+add_subdirectory(install)

@@ -1,0 +1,1 @@
+accelcal_add_test(test_status CORE SOURCES test_status.cpp)

@@ -1,0 +1,14 @@
+# Installs this build into a throwaway prefix, then configures, builds and
+# runs tests/consumer against it, once through find_package(accelcal CONFIG)
+# and once through pkg-config. This is what a user of the package does.
+add_test(
+  NAME install.consumer
+  COMMAND
+    ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/prefix -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work
+    -DCONSUMER=${PROJECT_SOURCE_DIR}/tests/consumer -DCXX=${CMAKE_CXX_COMPILER}
+    -DGENERATOR=${CMAKE_GENERATOR} -DWITH_TOOL=${ACCELCAL_WITH_TOOL}
+    -DWITH_IO=${ACCELCAL_WITH_IO} -DWITH_CERES=${ACCELCAL_WITH_CERES}
+    -DWITH_LINUX=${ACCELCAL_WITH_LINUX_DRIVERS} -DVERSION=${PROJECT_VERSION}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
+set_tests_properties(install.consumer PROPERTIES LABELS install RUN_SERIAL TRUE TIMEOUT 600)

@@ -1,0 +1,55 @@
+# Run by CTest (see CMakeLists.txt): install, then build a consumer.
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    string(REPLACE ";" " " cmd "${ARGN}")
+    message(FATAL_ERROR "failed (${rc}): ${cmd}\n${out}\n${err}")
+  endif()
+  set(LAST_OUTPUT "${out}" PARENT_SCOPE)
+endfunction()
+
+file(REMOVE_RECURSE ${PREFIX} ${WORK})
+run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX})
+
+foreach(f include/accelcal/status.hpp include/accelcal/result.hpp include/accelcal/version.hpp
+          share/pkgconfig/accelcal.pc)
+  if(NOT EXISTS ${PREFIX}/${f})
+    message(FATAL_ERROR "not installed: ${f}")
+  endif()
+endforeach()
+file(GLOB cfg ${PREFIX}/lib*/cmake/accelcal/accelcalConfig.cmake)
+file(GLOB cfgv ${PREFIX}/lib*/cmake/accelcal/accelcalConfigVersion.cmake)
+if(NOT cfg OR NOT cfgv)
+  message(FATAL_ERROR "CMake package config or version file not installed")
+endif()
+
+# 1. CMake package, with the components this build has.
+run(${CMAKE_COMMAND} -S ${CONSUMER} -B ${WORK}/cmake -G ${GENERATOR}
+    -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${PREFIX}
+    -DACCELCAL_EXPECT_VERSION=${VERSION} -DWITH_IO=${WITH_IO} -DWITH_CERES=${WITH_CERES}
+    -DWITH_LINUX=${WITH_LINUX})
+run(${CMAKE_COMMAND} --build ${WORK}/cmake)
+run(${WORK}/cmake/consumer)
+if(NOT LAST_OUTPUT MATCHES "accelcal ${VERSION} ok")
+  message(FATAL_ERROR "consumer printed: ${LAST_OUTPUT}")
+endif()
+
+# 2. pkg-config (core only), relocated prefix included.
+find_program(PKG_CONFIG pkg-config)
+if(PKG_CONFIG)
+  set(ENV{PKG_CONFIG_PATH} ${PREFIX}/share/pkgconfig)
+  run(${PKG_CONFIG} --cflags accelcal)
+  string(STRIP "${LAST_OUTPUT}" cflags)
+  separate_arguments(cflags UNIX_COMMAND "${cflags}")
+  file(MAKE_DIRECTORY ${WORK}/pc)
+  run(${CXX} -std=c++17 ${cflags} ${CONSUMER}/core_only.cpp -o ${WORK}/pc/core_only)
+  run(${WORK}/pc/core_only)
+endif()
+
+# 3. The tool, when built.
+if(WITH_TOOL)
+  run(${PREFIX}/bin/accelcal --version)
+  if(NOT LAST_OUTPUT MATCHES "${VERSION}")
+    message(FATAL_ERROR "accelcal --version printed: ${LAST_OUTPUT}")
+  endif()
+endif()

@@ -1,0 +1,7 @@
+find_package(CLI11 2 REQUIRED)
+
+# One source file per subcommand; main.cpp registers them.
+add_executable(accelcal main.cpp)
+target_link_libraries(accelcal PRIVATE accelcal::core CLI11::CLI11)
+accelcal_host_warnings(accelcal)
+install(TARGETS accelcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

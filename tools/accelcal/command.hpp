@@ -1,0 +1,45 @@
+// The accelcal tool: how subcommands plug into main and report failure.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace accelcal::tool {
+
+/// Exit codes of the contract (docs/contract.md), the same for every subcommand.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitInternal = 1,
+  kExitBadInput = 2,
+  kExitUndetermined = 3,
+  kExitDevice = 4,
+};
+
+/// A failure the user can act on: main prints "error: <what>" on stderr and
+/// exits with `code`. Anything else that escapes a subcommand is a bug (1).
+class ToolError : public std::runtime_error {
+ public:
+  ToolError(ExitCode code, const std::string& what) : std::runtime_error(what), code_(code) {}
+  ExitCode code() const noexcept { return code_; }
+
+ private:
+  ExitCode code_;
+};
+
+/// A subcommand registers its options on `app` and returns what runs it.
+using Runner = std::function<int()>;
+struct Subcommand {
+  CLI::App* app;
+  Runner run;
+};
+using Registrar = Subcommand (*)(CLI::App& parent);
+
+/// The registrars, one per subcommand file, in the order `--help` lists them.
+std::vector<Registrar> subcommands();
+
+}  // namespace accelcal::tool
