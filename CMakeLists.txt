@@ -9,13 +9,14 @@ project(
 include(CMakeDependentOption)
 include(GNUInstallDirs)
 
-# Each host part can be switched off; with all three off only Eigen and a
+# Each host part can be switched off; with all of them off only Eigen and a
 # compiler are needed (the header-only core, as a firmware build uses it).
 option(ACCELCAL_WITH_CERES "Build accelcal::calibration (needs Ceres 2.1+)" ON)
 option(ACCELCAL_WITH_IO "Build accelcal::io, CSV and JSON (needs nlohmann-json)" ON)
+option(ACCELCAL_WITH_SIMULATION "Build accelcal::simulation, the virtual accelerometer" ON)
 option(ACCELCAL_WITH_LINUX_DRIVERS "Build accelcal::linux_drivers (i2c-dev, spidev, libgpiod)" ON)
 cmake_dependent_option(ACCELCAL_WITH_TOOL "Build the accelcal tool (needs CLI11)" ON
-                       "ACCELCAL_WITH_CERES;ACCELCAL_WITH_IO;ACCELCAL_WITH_LINUX_DRIVERS" OFF)
+                       "ACCELCAL_WITH_CERES;ACCELCAL_WITH_IO;ACCELCAL_WITH_SIMULATION;ACCELCAL_WITH_LINUX_DRIVERS" OFF)
 option(ACCELCAL_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(ACCELCAL_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 # CI sets CI=true; there every warning fails the build.

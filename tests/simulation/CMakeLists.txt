@@ -1,0 +1,2 @@
+accelcal_add_test(test_virtual_accelerometer SOURCES test_virtual_accelerometer.cpp LIBS
+                  accelcal::simulation)
