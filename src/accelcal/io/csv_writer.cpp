@@ -1,0 +1,136 @@
+#include "accelcal/io/csv_writer.hpp"
+
+#include <charconv>
+#include <stdexcept>
+
+namespace accelcal::io {
+namespace {
+
+constexpr std::size_t kMaxNumber = 32;  // "-2.2250738585072014e-308" is 24
+
+void write_comments(AtomicOutput& out, const std::vector<std::string>& comments) {
+  std::string text;
+  for (const std::string& c : comments) {
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t nl = c.find_first_of("\r\n", start);
+      text += "# ";
+      text.append(c, start, nl == std::string::npos ? std::string::npos : nl - start);
+      text += '\n';
+      if (nl == std::string::npos) break;
+      start = nl + 1;
+      if (c[nl] == '\r' && start < c.size() && c[start] == '\n') ++start;
+    }
+  }
+  out.write(text);
+}
+
+}  // namespace
+
+char* format_double(char* buf, double v) noexcept {
+  return std::to_chars(buf, buf + kMaxNumber, v).ptr;
+}
+
+std::string format_double(double v) {
+  char buf[kMaxNumber];
+  return std::string(buf, format_double(buf, v));
+}
+
+CsvWriter::CsvWriter(AtomicOutput& out, std::vector<std::string> columns,
+                     const std::vector<std::string>& comments)
+    : out_(out), columns_(std::move(columns)) {
+  if (columns_.empty()) throw std::invalid_argument("CsvWriter: no columns");
+  std::string header;
+  for (const std::string& c : columns_) {
+    if (c.empty() || c.front() == '#' || c.find_first_of(",\"\r\n") != std::string::npos) {
+      throw std::invalid_argument("CsvWriter: bad column name '" + c + "'");
+    }
+    if (!header.empty()) header += ',';
+    header += c;
+  }
+  header += '\n';
+  write_comments(out_, comments);
+  out_.write(header);
+}
+
+void CsvWriter::row(const double* values, std::size_t size) {
+  if (size != columns_.size()) {
+    throw std::invalid_argument("CsvWriter::row: " + std::to_string(size) + " values for " +
+                                std::to_string(columns_.size()) + " columns");
+  }
+  // Small rows go through a stack buffer; very wide ones through a string.
+  constexpr std::size_t kStackColumns = 32;
+  char stack[kStackColumns * (kMaxNumber + 1)];
+  std::string heap;
+  char* buf = stack;
+  if (size > kStackColumns) {
+    heap.resize(size * (kMaxNumber + 1));
+    buf = heap.data();
+  }
+  char* p = buf;
+  for (std::size_t i = 0; i < size; ++i) {
+    p = format_double(p, values[i]);
+    *p++ = ',';
+  }
+  p[-1] = '\n';
+  out_.write(buf, static_cast<std::size_t>(p - buf));
+  ++rows_;
+}
+
+void CsvWriter::columns(const std::vector<const std::vector<double>*>& cols) {
+  if (cols.size() != columns_.size()) {
+    throw std::invalid_argument("CsvWriter::columns: wrong number of columns");
+  }
+  const std::size_t n = cols.front()->size();
+  for (const auto* c : cols) {
+    if (c->size() != n) throw std::invalid_argument("CsvWriter::columns: unequal lengths");
+  }
+  std::vector<double> r(cols.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < cols.size(); ++j) r[j] = (*cols[j])[i];
+    row(r);
+  }
+}
+
+RecordingWriter::RecordingWriter(AtomicOutput& out, const RecordingLayout& layout,
+                                 const std::vector<std::string>& comments)
+    : out_(out), cols_(layout.columns()) {
+  if (layout.axes < 1 || layout.axes > 3 || !layout.has(Column::kT)) {
+    throw std::invalid_argument("RecordingWriter: the layout needs t and 1, 2 or 3 axes");
+  }
+  std::vector<std::string> names;
+  for (Column c : cols_) names.emplace_back(column_name(c));
+  CsvWriter header(out_, names, comments);  // writes comments and header only
+}
+
+void RecordingWriter::write(const Sample& s) {
+  char buf[kColumnCount * (kMaxNumber + 1)];
+  char* p = buf;
+  for (Column c : cols_) {
+    if (c == Column::kPose) {
+      p = std::to_chars(p, p + kMaxNumber, s.pose).ptr;
+    } else {
+      p = format_double(p, s.get(c));
+    }
+    *p++ = ',';
+  }
+  p[-1] = '\n';
+  out_.write(buf, static_cast<std::size_t>(p - buf));
+  ++rows_;
+}
+
+void write_recording(AtomicOutput& out, const Recording& rec,
+                     const std::vector<std::string>& comments) {
+  RecordingWriter w(out, rec.layout, comments);
+  const std::size_t n = rec.size();
+  for (std::size_t i = 0; i < n; ++i) w.write(rec.sample(i));
+}
+
+void write_recording(const std::string& path, const Recording& rec,
+                     const std::vector<std::string>& comments) {
+  AtomicOutput out(path);
+  write_recording(out, rec, comments);
+  out.commit();
+}
+
+}  // namespace accelcal::io

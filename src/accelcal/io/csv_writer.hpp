@@ -1,0 +1,76 @@
+// accelcal::io: writing CSV in the recording format (and apply's output).
+//
+// Numbers are written with std::to_chars in the shortest form that reads
+// back to the same double, so writer -> reader is bit-exact. Rows are
+// formatted into a small stack buffer and appended to an AtomicOutput: no
+// allocation per row or per field.
+#pragma once
+
+#include <cstddef>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include "accelcal/io/output.hpp"
+#include "accelcal/io/recording.hpp"
+
+namespace accelcal::io {
+
+/// The shortest decimal text that reads back as exactly `v` ("nan", "inf"
+/// for those, which the recording reader refuses). Writes at most 32 chars
+/// into `buf` and returns the end.
+char* format_double(char* buf, double v) noexcept;
+std::string format_double(double v);
+
+/// A CSV with fixed columns: optional "# " comment lines, the header, rows.
+/// The comments and header are written by the constructor.
+class CsvWriter {
+ public:
+  /// `columns` must be non-empty names without ',', '"', CR, LF, not starting
+  /// with '#' (std::invalid_argument otherwise). Each comment becomes one or
+  /// more "# ..." lines (split at line ends).
+  CsvWriter(AtomicOutput& out, std::vector<std::string> columns,
+            const std::vector<std::string>& comments = {});
+
+  /// One row; `size` must equal the column count (std::invalid_argument).
+  void row(const double* values, std::size_t size);
+  void row(std::initializer_list<double> values) { row(values.begin(), values.size()); }
+  void row(const std::vector<double>& values) { row(values.data(), values.size()); }
+
+  /// Writes column vectors as rows; all must have the column count's number
+  /// of vectors and equal lengths.
+  void columns(const std::vector<const std::vector<double>*>& cols);
+
+  const std::vector<std::string>& column_names() const noexcept { return columns_; }
+  std::size_t rows_written() const noexcept { return rows_; }
+  AtomicOutput& output() noexcept { return out_; }
+
+ private:
+  AtomicOutput& out_;
+  std::vector<std::string> columns_;
+  std::size_t rows_ = 0;
+};
+
+/// Streaming writer of recordings: the layout's known columns in the
+/// standard order (t, ax, ay, az, temp_c, pose, angle_deg, phi_deg, ref_*),
+/// pose as an integer. Used by simulate and capture.
+class RecordingWriter {
+ public:
+  RecordingWriter(AtomicOutput& out, const RecordingLayout& layout,
+                  const std::vector<std::string>& comments = {});
+  void write(const Sample& s);
+  std::size_t rows_written() const noexcept { return rows_; }
+
+ private:
+  AtomicOutput& out_;
+  std::vector<Column> cols_;
+  std::size_t rows_ = 0;
+};
+
+/// A whole recording to `out` (not committed) or to `path` (committed).
+void write_recording(AtomicOutput& out, const Recording& rec,
+                     const std::vector<std::string>& comments = {});
+void write_recording(const std::string& path, const Recording& rec,
+                     const std::vector<std::string>& comments = {});
+
+}  // namespace accelcal::io

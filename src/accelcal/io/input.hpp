@@ -1,0 +1,53 @@
+// accelcal::io: a file or stdin opened for reading in large blocks.
+//
+// The readers pull bytes through this instead of iostreams: one read(2) per
+// block is what lets the CSV reader keep up with millions of rows a second,
+// and the errors come out as InputError naming the file.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace accelcal::io {
+
+class InputFile {
+ public:
+  /// Opens `path` ("-" = stdin). Throws InputError "FILE: cannot open: ..."
+  /// when it does not exist or cannot be opened, and "FILE: is a directory".
+  explicit InputFile(const std::string& path);
+  /// Reads from memory instead (tests, text already in hand); `name` is used
+  /// in messages. The text is copied.
+  static InputFile from_string(std::string text, std::string name);
+
+  InputFile(InputFile&& other) noexcept;
+  InputFile& operator=(InputFile&& other) noexcept;
+  InputFile(const InputFile&) = delete;
+  InputFile& operator=(const InputFile&) = delete;
+  ~InputFile();
+
+  /// Up to `size` bytes into `buffer`; 0 only at the end. Retries EINTR.
+  /// Throws InputError "FILE: cannot read: ..." on a read error.
+  std::size_t read(char* buffer, std::size_t size);
+
+  /// The name for messages ("<stdin>" for "-").
+  const std::string& name() const noexcept { return name_; }
+  /// The size of a regular file (or of the text), for reserving memory.
+  std::optional<std::uint64_t> size_hint() const noexcept { return size_hint_; }
+
+ private:
+  InputFile() = default;
+  int fd_ = -1;
+  bool owns_fd_ = false;
+  std::string name_;
+  std::string text_;  // from_string: the bytes, consumed from text_pos_
+  std::size_t text_pos_ = 0;
+  std::optional<std::uint64_t> size_hint_;
+};
+
+/// The whole content of `path` ("-" = stdin), for small files such as a
+/// calibration JSON. Errors as for InputFile.
+std::string read_whole_file(const std::string& path);
+
+}  // namespace accelcal::io

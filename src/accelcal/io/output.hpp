@@ -1,0 +1,88 @@
+// accelcal::io: safe output, the contract's "a failed command never creates
+// its output and never alters an existing one".
+//
+// AtomicOutput writes to a temporary file beside the target (same folder,
+// so the final rename(2) is atomic) and renames it into place in commit().
+// Destroyed without commit() (an exception, an early return), it removes the
+// temporary and the target is as it was. "-" means stdout, written directly.
+// A target that exists and is not a regular file (/dev/null, a FIFO, a
+// terminal) is written directly too: renaming over it would replace it.
+//
+// Every failure (cannot create, write, flush, sync, close, rename) throws
+// OutputError naming the target path, so the tool can exit 4.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <ostream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace accelcal::io {
+
+class AtomicOutput {
+ public:
+  enum class Mode {
+    /// Hidden temporary ".NAME.tmp.XXXXXX", removed unless committed.
+    kTemporary,
+    /// "NAME.partial", flushed as it goes (capture): removed unless
+    /// committed, or kept as a valid prefix once keep_partial(true) is set.
+    kPartial,
+  };
+
+  /// Creates the temporary (or takes stdout for "-"). Throws OutputError.
+  explicit AtomicOutput(std::string path, Mode mode = Mode::kTemporary);
+  AtomicOutput(const AtomicOutput&) = delete;
+  AtomicOutput& operator=(const AtomicOutput&) = delete;
+  /// Without commit(): removes the temporary (see Mode). Never throws.
+  ~AtomicOutput();
+
+  /// Buffered append (1 MiB buffer). Throws OutputError.
+  void write(std::string_view bytes);
+  void write(const char* data, std::size_t size) { write(std::string_view(data, size)); }
+  /// An ostream over write(), for code that formats with <<. It throws the
+  /// OutputError through (badbit is in its exception mask).
+  std::ostream& stream();
+  /// Hands the buffered bytes to the OS (write(2)); no fsync.
+  void flush();
+  /// Flushes, fsyncs and closes the temporary and renames it over the target.
+  /// On failure the temporary is removed and OutputError thrown.
+  void commit();
+  /// Mode::kPartial: whether an uncommitted output stays as NAME.partial.
+  void keep_partial(bool keep) noexcept { keep_partial_ = keep; }
+
+  /// The target as given ("-" for stdout).
+  const std::string& path() const noexcept { return path_; }
+  /// The file being written: the temporary, or the target when direct.
+  const std::string& working_path() const noexcept { return work_path_; }
+  bool committed() const noexcept { return committed_; }
+  /// Bytes written so far (buffered included).
+  std::size_t bytes_written() const noexcept { return total_; }
+
+ private:
+  void write_out(const char* data, std::size_t size);
+  void discard() noexcept;
+  [[noreturn]] void fail(const std::string& action, int errnum);
+
+  std::string path_;
+  std::string name_;       // for messages
+  std::string work_path_;  // temporary or target
+  Mode mode_;
+  int fd_ = -1;
+  bool direct_ = false;  // stdout or a non-regular target: no temp, no rename
+  bool committed_ = false;
+  bool keep_partial_ = false;
+  bool failed_ = false;
+  std::vector<char> buf_;
+  std::size_t used_ = 0;
+  std::size_t total_ = 0;
+  class StreamBuf;
+  std::unique_ptr<StreamBuf> sbuf_;
+  std::unique_ptr<std::ostream> stream_;
+};
+
+/// Writes `text` to `path` through an AtomicOutput and commits it.
+void write_file_atomically(const std::string& path, std::string_view text);
+
+}  // namespace accelcal::io

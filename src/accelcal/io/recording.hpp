@@ -1,0 +1,160 @@
+// accelcal::io: the recording CSV (docs/contract.md, "Recording CSV").
+//
+// One parser, two ways to use it:
+//   - RecordingReader pulls one Sample at a time in constant memory (apply);
+//   - read_recording() loads a whole file column-wise (calibrate, report),
+//     built on RecordingReader, so both accept and refuse exactly the same.
+//
+// Format decisions beyond the contract (documented in docs/contract.md):
+//   - spaces and tabs around a field or a column name are ignored;
+//   - a number is what std::from_chars reads (decimal, optional exponent),
+//     plus an optional leading '+'; hex, a decimal comma, "nan", "inf" and
+//     numbers beyond the double range are refused;
+//   - a UTF-8 byte order mark at the very start is skipped;
+//   - a line holding only spaces/tabs counts as blank;
+//   - the fields of unknown columns are not checked (they may hold text);
+//   - a header with no samples is a valid, empty recording: the command
+//     decides whether that is enough.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <initializer_list>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace accelcal::io {
+
+/// The columns accelcal knows, in the order the writer puts them.
+enum class Column : std::uint8_t {
+  kT,
+  kAx,
+  kAy,
+  kAz,
+  kTempC,
+  kPose,
+  kAngleDeg,
+  kPhiDeg,
+  kRefX,
+  kRefY,
+  kRefZ,
+};
+inline constexpr std::size_t kColumnCount = 11;
+
+/// The contract's name of a column ("t", "ax", ..., "ref_z").
+const char* column_name(Column c) noexcept;
+/// The column called `name`, if accelcal knows it (case-sensitive).
+std::optional<Column> column_from_name(const std::string& name) noexcept;
+
+/// Which columns a recording has, and so which model it is for.
+struct RecordingLayout {
+  /// 1, 2 or 3: picked by the axis columns present.
+  int axes = 0;
+  /// present[static_cast<size_t>(Column::kX)]: the column exists.
+  std::array<bool, kColumnCount> present{};
+  /// The header's names, in file order (unknown ones included).
+  std::vector<std::string> header;
+  /// Header names that are not accelcal columns (ignored).
+  std::vector<std::string> unknown_columns;
+
+  bool has(Column c) const noexcept { return present[static_cast<std::size_t>(c)]; }
+  /// A layout with `axes` axis columns plus `t` and the given optional columns.
+  static RecordingLayout make(int axes, std::initializer_list<Column> optional = {});
+  /// The known columns present, in writer order.
+  std::vector<Column> columns() const;
+};
+
+/// One row. Fields of absent columns are NaN (pose: 0).
+struct Sample {
+  static constexpr double kAbsent = std::numeric_limits<double>::quiet_NaN();
+  double t = kAbsent;
+  double ax = kAbsent, ay = kAbsent, az = kAbsent;
+  double temp_c = kAbsent;
+  double angle_deg = kAbsent;
+  double phi_deg = kAbsent;
+  double ref_x = kAbsent, ref_y = kAbsent, ref_z = kAbsent;
+  std::int32_t pose = 0;
+
+  double get(Column c) const noexcept;
+  void set(Column c, double v) noexcept;  // pose: v must be an int32 value
+};
+
+/// A whole recording, column-wise: each vector has size() entries when its
+/// column is present and is empty otherwise. About 8 bytes per sample per
+/// column (4 for pose): a 3-axis recording with t costs 32 bytes a sample.
+struct Recording {
+  /// The file as named in messages ("<stdin>" for "-").
+  std::string source;
+  RecordingLayout layout;
+  std::vector<double> t, ax, ay, az;
+  std::vector<double> temp_c;
+  std::vector<std::int32_t> pose;
+  std::vector<double> angle_deg, phi_deg;
+  std::vector<double> ref_x, ref_y, ref_z;
+  /// Warnings for the user (e.g. ignored columns), already "FILE:LINE: ...".
+  std::vector<std::string> warnings;
+
+  std::size_t size() const noexcept { return t.size(); }
+  int axes() const noexcept { return layout.axes; }
+  bool has(Column c) const noexcept { return layout.has(c); }
+  /// Row i as a Sample (absent columns as in Sample).
+  Sample sample(std::size_t i) const;
+  /// Appends a row, filling only the present columns.
+  void push_back(const Sample& s);
+  /// The vector of a double column (not pose); empty when absent.
+  const std::vector<double>& column(Column c) const;
+  std::vector<double>& column(Column c);
+  void reserve(std::size_t n);
+};
+
+/// Streaming reader: parses the header in the constructor, then one sample
+/// per next(). Memory stays constant (one block buffer, 1 MiB, larger only
+/// for a longer line). Every problem is an InputError "FILE:LINE: ...".
+class RecordingReader {
+ public:
+  /// Opens `path` ("-" = stdin) and reads up to and including the header.
+  explicit RecordingReader(const std::string& path);
+  /// Same over text in memory, named `name` in messages.
+  static RecordingReader from_string(std::string text, std::string name);
+
+  RecordingReader(RecordingReader&&) noexcept;
+  RecordingReader& operator=(RecordingReader&&) noexcept;
+  ~RecordingReader();
+
+  const RecordingLayout& layout() const noexcept;
+  /// Warnings so far, already "FILE:LINE: ..." (at most one, for unknown columns).
+  const std::vector<std::string>& warnings() const noexcept;
+  /// The file as named in messages.
+  const std::string& source() const noexcept;
+
+  /// The next sample into `out`; false at the end of the file.
+  bool next(Sample& out);
+  /// Up to `max_rows` samples appended to `chunk` (which is cleared first and
+  /// gets this reader's layout); returns the number read, 0 at the end.
+  std::size_t next_chunk(Recording& chunk, std::size_t max_rows);
+
+  /// Line number of the last line read (the last sample's, after next()).
+  long long line() const noexcept;
+  /// Bytes of the input consumed so far, and the input's size if known:
+  /// together they let read_recording() reserve its columns once.
+  std::uint64_t bytes_consumed() const noexcept;
+  std::optional<std::uint64_t> size_hint() const noexcept;
+
+ private:
+  struct Impl;
+  explicit RecordingReader(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The whole recording at `path` ("-" = stdin).
+Recording read_recording(const std::string& path);
+/// The rest of `reader`'s samples.
+Recording read_recording(RecordingReader& reader);
+/// From text in memory (tests, tools that already hold the bytes).
+Recording parse_recording(std::string text, std::string name);
+
+}  // namespace accelcal::io

@@ -1,0 +1,406 @@
+// The CSV writer (shortest round-trip numbers, exact format) and the safe
+// output rule: a failed write leaves an existing file byte-identical and
+// creates none.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "accelcal/io/csv_writer.hpp"
+#include "accelcal/io/errors.hpp"
+#include "accelcal/io/output.hpp"
+#include "accelcal/io/recording.hpp"
+#include "io_test_util.hpp"
+
+namespace accelcal::io {
+namespace {
+
+using test::slurp;
+using test::TempDir;
+using test::write_file;
+
+// Random finite doubles over the whole range, subnormals included.
+double random_double(std::mt19937_64& rng) {
+  for (;;) {
+    const std::uint64_t bits = rng();
+    double d;
+    std::memcpy(&d, &bits, sizeof d);
+    if (std::isfinite(d)) return d;
+  }
+}
+
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+TEST(io_CsvWriter, FormatDoubleIsShortestAndRoundTrips) {
+  EXPECT_EQ(format_double(0.1), "0.1");
+  EXPECT_EQ(format_double(1.0), "1");
+  EXPECT_EQ(format_double(-0.0), "-0");
+  EXPECT_EQ(format_double(1e-5), "1e-05");
+  EXPECT_EQ(format_double(123456789.0), "123456789");
+  std::mt19937_64 rng(42);
+  std::string text = "t,ax\n";
+  std::vector<double> want;
+  for (int i = 0; i < 20000; ++i) {
+    want.push_back(random_double(rng));
+    text += "0," + format_double(want.back()) + "\n";
+  }
+  for (double d : {std::numeric_limits<double>::max(), std::numeric_limits<double>::lowest(),
+                   std::numeric_limits<double>::min(), std::numeric_limits<double>::denorm_min(),
+                   -std::numeric_limits<double>::denorm_min(), 0.0, -0.0}) {
+    want.push_back(d);
+    text += "0," + format_double(d) + "\n";
+  }
+  const Recording r = parse_recording(text, "m");
+  ASSERT_EQ(r.ax.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    ASSERT_TRUE(same_bits(r.ax[i], want[i])) << i << " " << format_double(want[i]);
+  }
+}
+
+TEST(io_CsvWriter, ExactTextWithComments) {
+  TempDir dir;
+  const std::string path = dir.file("out.csv");
+  {
+    AtomicOutput out(path);
+    CsvWriter w(out, {"t", "gx", "alpha_deg"}, {"accelcal apply", "two\nlines"});
+    w.row({0.0, 0.5, 60.0});
+    w.row(std::vector<double>{0.001, -1.0, 180.0});
+    EXPECT_EQ(w.rows_written(), 2u);
+    out.commit();
+  }
+  EXPECT_EQ(slurp(path),
+            "# accelcal apply\n# two\n# lines\nt,gx,alpha_deg\n0,0.5,60\n0.001,-1,180\n");
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"out.csv"});
+}
+
+TEST(io_CsvWriter, ColumnVectors) {
+  TempDir dir;
+  const std::string path = dir.file("c.csv");
+  const std::vector<double> t = {0, 1}, x = {2.5, 3.5};
+  {
+    AtomicOutput out(path);
+    CsvWriter w(out, {"t", "gx"});
+    w.columns({&t, &x});
+    out.commit();
+  }
+  EXPECT_EQ(slurp(path), "t,gx\n0,2.5\n1,3.5\n");
+}
+
+TEST(io_CsvWriter, RefusesMisuse) {
+  TempDir dir;
+  AtomicOutput out(dir.file("x.csv"));
+  EXPECT_THROW(CsvWriter(out, {}), std::invalid_argument);
+  EXPECT_THROW(CsvWriter(out, {"a,b"}), std::invalid_argument);
+  EXPECT_THROW(CsvWriter(out, {"#a"}), std::invalid_argument);
+  EXPECT_THROW(CsvWriter(out, {""}), std::invalid_argument);
+  CsvWriter w(out, {"t", "gx"});
+  EXPECT_THROW(w.row({1.0}), std::invalid_argument);
+}
+
+TEST(io_CsvWriter, RecordingRoundTripIsBitExact) {
+  TempDir dir;
+  const std::string path = dir.file("rec.csv");
+  Recording rec;
+  rec.layout =
+      RecordingLayout::make(3, {Column::kTempC, Column::kPose, Column::kAngleDeg, Column::kPhiDeg,
+                                Column::kRefX, Column::kRefY, Column::kRefZ});
+  std::mt19937_64 rng(7);
+  double t = -1e6;
+  for (int i = 0; i < 5000; ++i) {
+    Sample s;
+    t += std::ldexp(static_cast<double>(rng() % 1000), -(static_cast<int>(rng() % 40)));
+    s.t = t;
+    s.ax = random_double(rng);
+    s.ay = random_double(rng);
+    s.az = random_double(rng);
+    s.temp_c = random_double(rng);
+    s.pose = static_cast<std::int32_t>(rng());
+    s.angle_deg = random_double(rng);
+    s.phi_deg = random_double(rng);
+    s.ref_x = random_double(rng);
+    s.ref_y = random_double(rng);
+    s.ref_z = random_double(rng);
+    rec.push_back(s);
+  }
+  write_recording(path, rec, {"seed 7"});
+  const Recording back = read_recording(path);
+  EXPECT_EQ(back.layout.header,
+            (std::vector<std::string>{"t", "ax", "ay", "az", "temp_c", "pose", "angle_deg",
+                                      "phi_deg", "ref_x", "ref_y", "ref_z"}));
+  ASSERT_EQ(back.size(), rec.size());
+  for (std::size_t i = 0; i < rec.size(); ++i) {
+    for (Column c : rec.layout.columns()) {
+      if (c == Column::kPose) {
+        ASSERT_EQ(back.pose[i], rec.pose[i]);
+      } else {
+        ASSERT_TRUE(same_bits(back.column(c)[i], rec.column(c)[i])) << column_name(c) << i;
+      }
+    }
+  }
+  EXPECT_EQ(slurp(path).rfind("# seed 7\nt,ax,ay,az,temp_c,pose,", 0), 0u);
+}
+
+TEST(io_CsvWriter, StreamingWriterOneAndTwoAxes) {
+  TempDir dir;
+  const std::string p1 = dir.file("one.csv");
+  {
+    AtomicOutput out(p1);
+    RecordingWriter w(out, RecordingLayout::make(1, {Column::kAngleDeg}));
+    Sample s;
+    s.t = 0;
+    s.ax = 1.00607;
+    s.angle_deg = 0;
+    w.write(s);
+    EXPECT_EQ(w.rows_written(), 1u);
+    out.commit();
+  }
+  EXPECT_EQ(slurp(p1), "t,ax,angle_deg\n0,1.00607,0\n");
+  const std::string p2 = dir.file("two.csv");
+  {
+    AtomicOutput out(p2);
+    RecordingWriter w(out, RecordingLayout::make(2, {Column::kPose}));
+    Sample s;
+    s.t = 1;
+    s.ax = -0.5;
+    s.az = 0.25;
+    s.pose = 3;
+    w.write(s);
+    out.commit();
+  }
+  EXPECT_EQ(slurp(p2), "t,ax,az,pose\n1,-0.5,0.25,3\n");
+  EXPECT_EQ(read_recording(p2).axes(), 2);
+}
+
+// --- AtomicOutput ----------------------------------------------------------
+
+TEST(io_AtomicOutput, CommitCreatesTheFileAndNoTemporary) {
+  TempDir dir;
+  const std::string path = dir.file("a.txt");
+  AtomicOutput out(path);
+  EXPECT_NE(out.working_path(), path);
+  EXPECT_EQ(out.working_path().rfind(dir.file(".a.txt.tmp."), 0), 0u);
+  out.write("hello ");
+  out.stream() << "world " << 42 << "\n";
+  EXPECT_FALSE(std::filesystem::exists(path));  // nothing visible before commit
+  out.commit();
+  EXPECT_TRUE(out.committed());
+  EXPECT_EQ(slurp(path), "hello world 42\n");
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"a.txt"});
+  // Permissions follow the umask, not mkstemp's 0600.
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  struct stat st {};
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0666 & ~mask);
+}
+
+TEST(io_AtomicOutput, RelativePathInCurrentFolder) {
+  TempDir dir;
+  const auto old = std::filesystem::current_path();
+  std::filesystem::current_path(dir.path());
+  write_file_atomically("rel.txt", "x");
+  std::filesystem::current_path(old);
+  EXPECT_EQ(slurp(dir.file("rel.txt")), "x");
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"rel.txt"});
+}
+
+TEST(io_AtomicOutput, NotCommittedCreatesNothing) {
+  TempDir dir;
+  {
+    AtomicOutput out(dir.file("never.csv"));
+    out.write(std::string(3 << 20, 'x'));  // past the buffer: bytes reach the temporary
+  }
+  EXPECT_TRUE(dir.entries().empty());
+}
+
+TEST(io_AtomicOutput, FailureLeavesExistingFileByteIdentical) {
+  TempDir dir;
+  const std::string path = dir.file("cal.json");
+  const std::string before = "{\"old\": true}\n";
+  write_file(path, before);
+  ASSERT_EQ(::chmod(path.c_str(), 0640), 0);
+  try {
+    AtomicOutput out(path);
+    CsvWriter w(out, {"t", "ax"});
+    for (int i = 0; i < 200000; ++i) w.row({1.0 * i, 2.0});
+    throw std::runtime_error("the command failed half-way");
+  } catch (const std::runtime_error&) {
+  }
+  EXPECT_EQ(slurp(path), before);
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"cal.json"});
+  // And a successful rewrite keeps the file's permissions.
+  write_file_atomically(path, "new\n");
+  struct stat st {};
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0640u);
+  EXPECT_EQ(slurp(path), "new\n");
+}
+
+TEST(io_AtomicOutput, MissingFolderIsAnOutputError) {
+  TempDir dir;
+  const std::string path = dir.file("no/such/folder/out.csv");
+  try {
+    AtomicOutput out(path);
+    FAIL() << "no OutputError";
+  } catch (const OutputError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_NE(std::string(e.what()).find(path + ": cannot create a temporary file in"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("No such file or directory"), std::string::npos);
+    EXPECT_EQ(e.error_number(), ENOENT);
+  }
+  EXPECT_TRUE(dir.entries().empty());
+}
+
+TEST(io_AtomicOutput, OutputErrorIsNotAnInputError) {
+  TempDir dir;
+  bool caught_output = false;
+  try {
+    AtomicOutput out(dir.file("x/y"));
+  } catch (const InputError&) {
+    FAIL() << "an output failure must not look like bad input";
+  } catch (const OutputError&) {
+    caught_output = true;
+  }
+  EXPECT_TRUE(caught_output);
+}
+
+TEST(io_AtomicOutput, DirectoryTargetIsRefused) {
+  TempDir dir;
+  std::filesystem::create_directory(dir.file("sub"));
+  EXPECT_THROW(AtomicOutput out(dir.file("sub")), OutputError);
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"sub"});
+}
+
+TEST(io_AtomicOutput, ReadOnlyFolder) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root writes anywhere";
+  TempDir dir;
+  const std::string sub = dir.file("ro");
+  std::filesystem::create_directory(sub);
+  write_file(sub + "/out.csv", "old");
+  ASSERT_EQ(::chmod(sub.c_str(), 0555), 0);
+  EXPECT_THROW(write_file_atomically(sub + "/out.csv", "new"), OutputError);
+  ASSERT_EQ(::chmod(sub.c_str(), 0755), 0);
+  EXPECT_EQ(slurp(sub + "/out.csv"), "old");
+}
+
+// A full disk, for real: a file size limit makes write(2) fail with EFBIG
+// exactly as ENOSPC would, on an ordinary folder.
+TEST(io_AtomicOutput, DiskFullLeavesExistingFileAndNoTemporary) {
+  TempDir dir;
+  const std::string path = dir.file("rec.csv");
+  const std::string before = "t,ax\n0,1\n";
+  write_file(path, before);
+  struct rlimit old_limit {};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old_limit), 0);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit small = old_limit;
+  small.rlim_cur = 64 * 1024;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string message;
+  try {
+    AtomicOutput out(path);
+    CsvWriter w(out, {"t", "ax"});
+    for (int i = 0; i < 1000000; ++i) w.row({1.0 * i, 0.123456789});
+    out.commit();
+  } catch (const OutputError& e) {
+    message = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old_limit);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_NE(message.find(path + ": cannot write: File too large"), std::string::npos) << message;
+  EXPECT_EQ(slurp(path), before);
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"rec.csv"});
+}
+
+// stdout on /dev/full: the error shows up at the latest in commit().
+TEST(io_AtomicOutput, StdoutToDevFull) {
+  const int full = ::open("/dev/full", O_WRONLY);
+  if (full < 0) GTEST_SKIP() << "no /dev/full";
+  const int saved = ::dup(STDOUT_FILENO);
+  ::dup2(full, STDOUT_FILENO);
+  ::close(full);
+  std::string small_msg, stream_msg;
+  try {
+    AtomicOutput out("-");
+    out.write("t,ax\n0,1\n");
+    out.commit();
+  } catch (const OutputError& e) {
+    small_msg = e.what();
+  }
+  try {
+    AtomicOutput out("-");
+    out.stream() << std::string(3 << 20, 'x');  // forces a write(2) inside operator<<
+  } catch (const OutputError& e) {
+    stream_msg = e.what();
+  }
+  ::dup2(saved, STDOUT_FILENO);
+  ::close(saved);
+  EXPECT_EQ(small_msg, "<stdout>: cannot write: No space left on device");
+  EXPECT_EQ(stream_msg, "<stdout>: cannot write: No space left on device");
+}
+
+TEST(io_AtomicOutput, DeviceTargetIsWrittenNotReplaced) {
+  write_file_atomically("/dev/null", "discarded\n");
+  struct stat st {};
+  ASSERT_EQ(::stat("/dev/null", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+}
+
+TEST(io_AtomicOutput, PartialModeKeepsAValidPrefix) {
+  TempDir dir;
+  const std::string path = dir.file("cap.csv");
+  {
+    AtomicOutput out(path, AtomicOutput::Mode::kPartial);
+    EXPECT_EQ(out.working_path(), path + ".partial");
+    RecordingWriter w(out, RecordingLayout::make(3));
+    Sample s;
+    s.t = 0;
+    s.ax = s.ay = 0;
+    s.az = 1;
+    w.write(s);
+    out.flush();
+    EXPECT_EQ(slurp(path + ".partial"), "t,ax,ay,az\n0,0,0,1\n");
+    out.keep_partial(true);  // a sample arrived: keep it if we stop now
+  }
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"cap.csv.partial"});
+  EXPECT_EQ(read_recording(path + ".partial").size(), 1u);
+  std::filesystem::remove(path + ".partial");
+  {
+    AtomicOutput out(path, AtomicOutput::Mode::kPartial);
+    out.write("t,ax,ay,az\n");  // failed before the first sample
+  }
+  EXPECT_TRUE(dir.entries().empty());
+  {
+    AtomicOutput out(path, AtomicOutput::Mode::kPartial);
+    out.write("t,ax\n0,1\n");
+    out.keep_partial(true);
+    out.commit();
+  }
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"cap.csv"});
+}
+
+TEST(io_AtomicOutput, WriteAfterCommitIsAnError) {
+  TempDir dir;
+  AtomicOutput out(dir.file("x"));
+  out.commit();
+  EXPECT_THROW(out.write("late"), OutputError);
+  out.commit();  // a second commit does nothing
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"x"});
+}
+
+}  // namespace
+}  // namespace accelcal::io
