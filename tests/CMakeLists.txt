@@ -35,6 +35,10 @@ target_link_libraries(accelcal_header_compile PRIVATE accelcal::core)
 target_compile_options(accelcal_header_compile PRIVATE -fno-exceptions -fno-rtti)
 accelcal_core_warnings(accelcal_header_compile)
 
+add_test(NAME core.includes_only_core_headers
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/core_includes.cmake)
+
 # One folder per unit; the host folders only when their library is built.
 add_subdirectory(core)
 if(ACCELCAL_WITH_IO AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/io/CMakeLists.txt)

@@ -3,13 +3,17 @@
 #include <exception>
 #include <iostream>
 
+#include "accelcal/io/errors.hpp"
 #include "accelcal/version.hpp"
 #include "command.hpp"
 
 namespace accelcal::tool {
 
+Subcommand register_simulate(CLI::App& parent);
+Subcommand register_calibrate(CLI::App& parent);
+
 std::vector<Registrar> subcommands() {
-  return {};
+  return {register_simulate, register_calibrate};
 }
 
 }  // namespace accelcal::tool
@@ -46,6 +50,12 @@ int main(int argc, char** argv) {
     } catch (const ToolError& e) {
       std::cerr << "error: " << e.what() << "\n";
       return e.code();
+    } catch (const accelcal::io::InputError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const accelcal::io::OutputError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitDevice;
     } catch (const std::exception& e) {
       std::cerr << "error: internal error (a bug in accelcal, please report it): " << e.what()
                 << "\n";

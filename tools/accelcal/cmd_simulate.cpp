@@ -1,0 +1,259 @@
+// accelcal simulate: a recording from the virtual accelerometer, and beside
+// it the true parameters as a calibration JSON, so any calibration can be
+// checked against the truth.
+#include <cmath>
+#include <iostream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "accelcal/io/calibration_json.hpp"
+#include "accelcal/io/csv_writer.hpp"
+#include "accelcal/io/output.hpp"
+#include "accelcal/simulation/virtual_accelerometer.hpp"
+#include "command.hpp"
+#include "truth.hpp"
+
+namespace accelcal::tool {
+namespace {
+
+namespace sim = accelcal::simulation;
+
+struct SimulateOptions {
+  std::string out;
+  std::string truth;
+  std::string preset = "mems-3axis";
+  std::string mode = "free";
+  std::uint64_t seed = 1;
+  int poses = 0;  // 0: the mode's default set
+  double hold_s = 4.0;
+  double rate_hz = 100.0;
+  double noise = -1.0;  // <0: the preset's
+  double lsb = 0.0;
+  double full_scale = 16.0;
+  double glitch_rate = 0.0;
+  double placement_deg = -1.0;  // <0: 0.05° on a fixture, 3° by hand
+  double swing_deg = 4.0;
+  double swing_damping = 1.2;
+  double swing_omega = 7.0;
+  double motion_s = 1.5;
+  double hand_g = 0.3;
+  double temp_start = 25.0;
+  double temp_drift = 0.0;
+  double bias_tc = 0.0;
+  bool no_pose_column = false;
+};
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::vector<Eigen::Vector3d> nominal_orientations(const SimulateOptions& o, int axes,
+                                                  std::mt19937_64& rng,
+                                                  std::vector<double>& angles_deg) {
+  std::vector<Eigen::Vector3d> out;
+  const bool fixture = o.mode == "fixture";
+  if (axes == 1 || axes == 2) {
+    const int n = o.poses > 0 ? o.poses : (axes == 1 ? 12 : 8);
+    std::uniform_real_distribution<double> any(-180.0, 180.0);
+    for (int i = 0; i < n; ++i) {
+      // A fixture steps evenly round the circle; a hand goes anywhere.
+      const double angle = fixture ? 360.0 * i / n : any(rng);
+      angles_deg.push_back(axes == 1 && angle < 0.0 ? angle + 360.0 : angle);
+      out.push_back(axes == 1 ? sim::orientation_1axis(angle) : sim::orientation_2axis(angle));
+    }
+    return out;
+  }
+  if (fixture && o.poses <= 0) {
+    // Six faces and eight corners: every axis up and down, and every pair mixed.
+    out = sim::six_faces();
+    for (int sx : {-1, 1})
+      for (int sy : {-1, 1})
+        for (int sz : {-1, 1}) out.push_back(Eigen::Vector3d(sx, sy, sz).normalized());
+    return out;
+  }
+  const int n = o.poses > 0 ? o.poses : 20;
+  out = sim::sphere_spread(n);
+  if (!fixture) {
+    // Hands do not follow a lattice: turn the whole set at random.
+    std::normal_distribution<double> g(0.0, 1.0);
+    const Eigen::Quaterniond q(Eigen::Vector4d(g(rng), g(rng), g(rng), g(rng)).normalized());
+    for (auto& u : out) u = q * u;
+  }
+  return out;
+}
+
+int run_simulate(const SimulateOptions& o) {
+  const sim::Preset* preset = sim::find_preset(o.preset);
+  if (preset == nullptr) {
+    std::string names;
+    for (const auto& p : sim::presets()) names += (names.empty() ? "" : ", ") + p.name;
+    throw ToolError(kExitBadInput, "unknown preset '" + o.preset + "' (presets: " + names + ")");
+  }
+  if (o.mode != "fixture" && o.mode != "free")
+    throw ToolError(kExitBadInput, "--mode must be 'fixture' or 'free', not '" + o.mode + "'");
+  if (o.out == "-" && o.truth.empty())
+    throw ToolError(kExitBadInput, "--out - (stdout) needs --truth PATH for the true parameters");
+
+  sim::SensorModel sensor = preset->sensor;
+  const int axes = sensor.axes;
+  if (o.noise >= 0.0) sensor.noise_sigma = o.noise;
+  sensor.lsb = o.lsb;
+  sensor.full_scale = o.full_scale;
+  sensor.bias_per_c = Eigen::Vector3d::Constant(o.bias_tc);
+  sensor.temp_ref_c = o.temp_start;
+
+  sim::MotionModel motion;
+  motion.rate_hz = o.rate_hz;
+  motion.placement_error_deg =
+      o.placement_deg >= 0.0 ? o.placement_deg : (o.mode == "fixture" ? 0.05 : 3.0);
+  motion.swing_amplitude_deg = o.swing_deg;
+  motion.swing_damping = o.swing_damping;
+  motion.swing_omega = o.swing_omega;
+  motion.motion_seconds = o.motion_s;
+  motion.hand_accel_g = o.hand_g;
+  motion.glitch_rate = o.glitch_rate;
+  motion.temp_start_c = o.temp_start;
+  motion.temp_per_s = o.temp_drift;
+  motion.planar = axes == 2;
+
+  std::mt19937_64 rng(o.seed ^ 0x9e3779b97f4a7c15ULL);
+  std::vector<double> angles;
+  const auto nominal = nominal_orientations(o, axes, rng, angles);
+  std::vector<sim::PoseStep> script;
+  for (const auto& u : nominal) script.push_back({u, o.hold_s});
+
+  sim::HandDevice device(sensor, motion, o.seed);
+  const std::vector<sim::Sample> samples = sim::run_script(device, script);
+
+  std::vector<io::Column> optional;
+  const bool temperature = o.temp_drift != 0.0 || o.bias_tc != 0.0;
+  if (temperature) optional.push_back(io::Column::kTempC);
+  if (!o.no_pose_column) optional.push_back(io::Column::kPose);
+  const bool fixture = o.mode == "fixture";
+  if (fixture) {
+    if (axes == 1) optional.push_back(io::Column::kAngleDeg);
+    if (axes == 2) optional.push_back(io::Column::kPhiDeg);
+    if (axes == 3) {
+      optional.insert(optional.end(), {io::Column::kRefX, io::Column::kRefY, io::Column::kRefZ});
+    }
+  }
+  io::RecordingLayout layout;
+  layout.axes = axes;
+  layout.present[static_cast<std::size_t>(io::Column::kT)] = true;
+  layout.present[static_cast<std::size_t>(io::Column::kAx)] = true;
+  layout.present[static_cast<std::size_t>(io::Column::kAy)] = axes == 3;
+  layout.present[static_cast<std::size_t>(io::Column::kAz)] = axes >= 2;
+  for (io::Column c : optional) layout.present[static_cast<std::size_t>(c)] = true;
+
+  const std::string truth_path = !o.truth.empty() ? o.truth : truth_path_beside(o.out);
+  std::vector<std::string> comments = {
+      "accelcal simulate --preset " + o.preset + " --mode " + o.mode + " --seed " +
+          std::to_string(o.seed),
+      preset->description,
+      "pose = -1 marks samples taken while the device was carried between poses"};
+  if (o.out != "-") comments.push_back("true parameters: " + truth_path);
+
+  io::AtomicOutput out(o.out);
+  io::RecordingWriter writer(out, layout, comments);
+  for (const sim::Sample& s : samples) {
+    io::Sample row;
+    row.t = s.t;
+    row.ax = s.reading.x();
+    row.ay = s.reading.y();
+    row.az = s.reading.z();
+    row.temp_c = s.temp_c;
+    row.pose = s.pose;
+    if (fixture) {
+      const std::size_t k = static_cast<std::size_t>(s.pose >= 0 ? s.pose : 0);
+      // Carried samples carry the known value of the pose being approached.
+      const Eigen::Vector3d& ref = s.nominal;
+      if (axes == 1) row.angle_deg = s.pose >= 0 ? angles[k] : std::acos(ref.x()) * 180.0 / kPi;
+      if (axes == 2) row.phi_deg = std::atan2(-ref.x(), ref.z()) * 180.0 / kPi;
+      row.ref_x = ref.x();
+      row.ref_y = ref.y();
+      row.ref_z = ref.z();
+    }
+    writer.write(row);
+  }
+
+  io::CalibrationFile truth = truth_from_sensor(sensor);
+  truth.poses = static_cast<int>(nominal.size());
+  truth.samples_used = static_cast<long long>(samples.size());
+  truth.extra["simulated"] = {{"preset", o.preset},
+                              {"mode", o.mode},
+                              {"seed", o.seed},
+                              {"noise_sigma", sensor.noise_sigma},
+                              {"rate_hz", o.rate_hz},
+                              {"placement_error_deg", motion.placement_error_deg},
+                              {"glitch_rate", o.glitch_rate}};
+  if (o.bias_tc != 0.0) truth.extra["bias_per_c"] = {o.bias_tc, o.bias_tc, o.bias_tc};
+
+  // The truth first: if it cannot be written, the recording is not left
+  // half-promised either (its temporary is dropped when `out` is destroyed).
+  io::write_calibration(truth_path, truth);
+  out.commit();
+  std::cerr << "simulate: " << samples.size() << " samples, " << nominal.size() << " poses, "
+            << axes << "-axis '" << o.preset << "' (" << o.mode << ") -> "
+            << (o.out == "-" ? std::string("<stdout>") : o.out) << "; truth -> " << truth_path
+            << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+Subcommand register_simulate(CLI::App& parent) {
+  auto o = std::make_shared<SimulateOptions>();
+  CLI::App* app = parent.add_subcommand(
+      "simulate",
+      "Record a simulated accelerometer (bias, scale, misaligned axes, noise, placement swing, "
+      "hand motion, glitches) and write its true parameters beside the recording.");
+  app->add_option("--out", o->out, "recording CSV to write ('-' for stdout)")->required();
+  app->add_option("--truth", o->truth,
+                  "true parameters as a calibration JSON (default: beside --out, "
+                  "REC.truth.json)");
+  std::string preset_help = "sensor preset:";
+  for (const auto& p : sim::presets()) preset_help += "\n  " + p.name + ": " + p.description;
+  app->add_option("--preset", o->preset, preset_help)->capture_default_str();
+  app->add_option("--mode", o->mode,
+                  "fixture: known angles/orientations written as angle_deg, phi_deg or ref_* "
+                  "columns; free: orientations unknown, as by hand")
+      ->capture_default_str();
+  app->add_option("--seed", o->seed, "random seed: the same seed gives the same recording")
+      ->capture_default_str();
+  app->add_option("--poses", o->poses, "number of poses (default: 12, 8, 14 fixture / 20 free)");
+  app->add_option("--hold", o->hold_s, "seconds each pose is held, settling included")
+      ->capture_default_str();
+  app->add_option("--rate", o->rate_hz, "sample rate, Hz")->capture_default_str();
+  app->add_option("--noise", o->noise, "white noise per axis, g (1 sigma; default: the preset's)");
+  app->add_option("--lsb", o->lsb,
+                  "quantisation step, g (0: none; an ADXL345 at full "
+                  "resolution: 0.0039)")
+      ->capture_default_str();
+  app->add_option("--full-scale", o->full_scale, "readings saturate at +-this, g")
+      ->capture_default_str();
+  app->add_option("--glitch-rate", o->glitch_rate,
+                  "probability per sample of a garbage reading on one axis")
+      ->capture_default_str();
+  app->add_option("--placement-error", o->placement_deg,
+                  "1 sigma placement error, degrees (default: 0.05 fixture, 3 free)");
+  app->add_option("--swing", o->swing_deg, "settling swing amplitude after placement, degrees")
+      ->capture_default_str();
+  app->add_option("--swing-damping", o->swing_damping, "swing decay rate sigma, 1/s")
+      ->capture_default_str();
+  app->add_option("--swing-omega", o->swing_omega, "swing angular frequency omega, rad/s")
+      ->capture_default_str();
+  app->add_option("--motion", o->motion_s, "seconds to carry the device between poses")
+      ->capture_default_str();
+  app->add_option("--hand-accel", o->hand_g, "peak hand acceleration while carrying, g")
+      ->capture_default_str();
+  app->add_option("--temp-start", o->temp_start, "temperature at the start, deg C")
+      ->capture_default_str();
+  app->add_option("--temp-drift", o->temp_drift, "temperature drift, deg C per second")
+      ->capture_default_str();
+  app->add_option("--bias-tc", o->bias_tc, "bias change per deg C on every axis, g")
+      ->capture_default_str();
+  app->add_flag("--no-pose-column", o->no_pose_column,
+                "leave out the pose column (the calibrator then finds the poses itself)");
+  return {app, [o] { return run_simulate(*o); }};
+}
+
+}  // namespace accelcal::tool

@@ -1,0 +1,36 @@
+// Static poses of a recording: where the device was still, and what it read.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "accelcal/io/recording.hpp"
+
+namespace accelcal::tool {
+
+struct PoseEstimate {
+  int label = -1;                   ///< the pose column's value, or the detector's index
+  std::size_t first = 0, last = 0;  ///< row range of the samples used (inclusive)
+  double t_begin = 0.0, t_end = 0.0;
+  std::size_t samples = 0;                          ///< samples behind the mean
+  std::size_t rejected = 0;                         ///< glitch samples dropped
+  std::size_t settling = 0;                         ///< leading samples dropped as settling swing
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();   ///< per axis (unused axes 0)
+  Eigen::Vector3d noise = Eigen::Vector3d::Zero();  ///< per-axis standard deviation
+  /// The fixture's known value, when the recording has it: angle_deg (1-axis),
+  /// phi_deg (2-axis) in known.x(), or ref_x/y/z.
+  bool has_known = false;
+  Eigen::Vector3d known = Eigen::Vector3d::Zero();
+};
+
+/// The poses of `rec`: by its pose column when present (labels < 0 are
+/// motion), else by the core's streaming static detector. Each pose loses
+/// its settling swing and its glitch samples. Problems that do not stop the
+/// calibration (a pose too short, a fixture value that changes inside a
+/// pose) are appended to `warnings`.
+std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::string>& warnings);
+
+}  // namespace accelcal::tool
