@@ -2,9 +2,13 @@
 # public headers sit beside the sources under src/accelcal/<part>/ and are
 # installed to include/accelcal/<part>/.
 
-# Adds a static host library accelcal_<name>, exported as accelcal::<name>.
+# Adds a static host library accelcal_<name>, exported as accelcal::<name>;
+# HEADERS are installed to include/accelcal/<HEADER_DIR> (default: <name>).
 function(accelcal_add_host_library name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;HEADERS" ${ARGN})
+  cmake_parse_arguments(ARG "" "HEADER_DIR" "SOURCES;HEADERS" ${ARGN})
+  if(NOT ARG_HEADER_DIR)
+    set(ARG_HEADER_DIR ${name})
+  endif()
   add_library(accelcal_${name} STATIC ${ARG_SOURCES} ${ARG_HEADERS})
   add_library(accelcal::${name} ALIAS accelcal_${name})
   set_target_properties(accelcal_${name} PROPERTIES EXPORT_NAME ${name}
@@ -14,7 +18,7 @@ function(accelcal_add_host_library name)
                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(accelcal_${name} PUBLIC accelcal::core)
   accelcal_core_warnings(accelcal_${name})
-  install(FILES ${ARG_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/accelcal/${name})
+  install(FILES ${ARG_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/accelcal/${ARG_HEADER_DIR})
   set_property(GLOBAL APPEND PROPERTY ACCELCAL_EXPORTED_TARGETS accelcal_${name})
 endfunction()
 

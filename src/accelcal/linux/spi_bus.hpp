@@ -1,0 +1,66 @@
+// accelcal::linux_drivers: a chip on /dev/spidevB.C through spidev's
+// SPI_IOC_MESSAGE.
+//
+// Kernel interface: Documentation/spi/spidev.rst and
+// include/uapi/linux/spi/spidev.h. A register access is ONE
+// SPI_IOC_MESSAGE(2): the first byte, then the data, as two transfers of
+// one message, so chip select stays asserted across both (cs_change = 0).
+// For a read the data transfer has no tx buffer: the SPI core then clocks
+// out zeros (include/linux/spi/spi.h, struct spi_transfer). SPI has no ACK:
+// an absent chip reads as 0x00 or 0xFF, which the driver's identity check
+// catches.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "accelcal/drivers/register_bus.hpp"
+#include "accelcal/linux/host_clock.hpp"
+#include "accelcal/linux/linux_bus.hpp"
+#include "accelcal/linux/sys_calls.hpp"
+
+namespace accelcal::linux_drivers {
+
+class LinuxSpiBus final : public LinuxBus {
+ public:
+  /// spidev's default per-message limit (module parameter bufsiz, 4096
+  /// bytes unless spidev.bufsiz= is given at boot); longer messages fail
+  /// with EMSGSIZE (kInvalidArgument). Not checked here: it is configurable.
+  static constexpr std::size_t kDefaultSpidevBufsiz = 4096;
+
+  explicit LinuxSpiBus(SysCalls& sys = libc_sys_calls(), Clock& clock = host_clock()) noexcept
+      : LinuxBus(sys, clock) {}
+
+  /// Opens `path` (e.g. "/dev/spidev0.0"), sets the clock `mode` (0-3:
+  /// CPOL << 1 | CPHA; ADXL345 and LIS3DH use 3), 8 bits per word and the
+  /// maximum clock `speed_hz`, and reads each back. Mode bits other than
+  /// CPOL/CPHA that the device tree set (CS_HIGH, 3WIRE...) are kept.
+  ///   kInvalidArgument  mode > 3 or speed_hz == 0
+  ///   kUnavailable      cannot open, or the device refused a setting
+  ///   kUnsupported      not an spidev device, or a setting did not stick
+  Status open(const std::string& path, std::uint8_t mode, std::uint32_t speed_hz);
+
+  BusKind kind() const noexcept override { return BusKind::kSpi; }
+  Status read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
+                        std::chrono::microseconds timeout) noexcept override;
+  Status write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
+                         std::chrono::microseconds timeout) noexcept override;
+
+  /// The full mode byte read back at open (CPOL/CPHA in bits 1 and 0).
+  std::uint8_t mode() const noexcept { return mode_; }
+  /// The maximum speed read back at open; every transfer asks for it.
+  std::uint32_t speed_hz() const noexcept { return speed_hz_; }
+  std::string describe() const override;
+
+ private:
+  Status setup(std::uint8_t mode, std::uint32_t speed_hz);
+  Status message(const std::uint8_t* tx, std::uint8_t* rx, std::size_t n, const char* what,
+                 std::chrono::microseconds timeout);
+
+  std::uint8_t first_byte_ = 0;  // the first transfer's tx buffer
+  std::uint8_t mode_ = 0;
+  std::uint32_t speed_hz_ = 0;
+};
+
+}  // namespace accelcal::linux_drivers
