@@ -1,0 +1,252 @@
+// Runs the accelcal executable as a user or a script would and checks what
+// the contract promises: formats, exit codes, error shapes, safe outputs,
+// and calibrations that agree with the simulator's truth within their σ.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "accelcal/io/calibration_json.hpp"
+#include "accelcal/io/recording.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Outcome {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("accelcal_e2e_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path path(const std::string& name) const { return dir_ / name; }
+
+  // Runs `accelcal ARGS` in the test's folder, capturing stdout and stderr.
+  Outcome run(const std::string& args, const std::string& stdin_text = "") const {
+    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr", in = dir_ / ".stdin";
+    std::ofstream(in) << stdin_text;
+    const std::string cmd = "cd '" + dir_.string() + "' && '" + ACCELCAL_TOOL + "' " + args +
+                            " <'" + in.string() + "' >'" + out.string() + "' 2>'" + err.string() +
+                            "'";
+    const int status = std::system(cmd.c_str());
+    Outcome r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+
+  void write(const std::string& name, const std::string& text) const {
+    std::ofstream(path(name), std::ios::binary) << text;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Cli, VersionAndHelp) {
+  Outcome r = run("--version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("accelcal 0."), std::string::npos) << r.out;
+  r = run("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("simulate"), std::string::npos);
+  EXPECT_NE(r.out.find("calibrate"), std::string::npos);
+  r = run("calibrate --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("--gravity"), std::string::npos);
+}
+
+TEST_F(Cli, BadUsageIsExit2) {
+  Outcome r = run("calibrate --out x.json");  // --input missing
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+  r = run("no-such-subcommand");
+  EXPECT_EQ(r.code, 2);
+  r = run("simulate --out a.csv --preset nope");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("mems-3axis"), std::string::npos) << "lists the presets: " << r.err;
+  EXPECT_FALSE(fs::exists(path("a.csv")));
+}
+
+// simulate -> calibrate for each model on a fixture: every parameter within
+// 4σ of the truth (a 1-in-15000 chance per parameter if the σ are honest).
+class FixtureCalibration : public Cli, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(FixtureCalibration, RecoversTheTruthWithinItsSigma) {
+  const std::string preset = GetParam();
+  Outcome r = run("simulate --preset " + preset + " --mode fixture --seed 5 --out rec.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(path("rec.truth.json")));
+  r = run("calibrate --input rec.csv --out cal.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("+-"), std::string::npos) << r.out;
+
+  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
+  const auto truth = accelcal::io::read_calibration(path("rec.truth.json").string());
+  EXPECT_EQ(cal.method, "known-orientation");
+  EXPECT_GE(cal.poses, 8);
+  EXPECT_GT(cal.samples_used, 1000);
+  EXPECT_GT(cal.residual_rms, 0.0);
+  EXPECT_LT(cal.residual_rms, 0.005);
+  auto check = [](const char* name, double v, double s, double t) {
+    EXPECT_GT(s, 0.0) << name;
+    EXPECT_LT(std::abs(v - t), 4.0 * s) << name << " = " << v << " +- " << s << ", truth " << t;
+  };
+  if (cal.axes == 1) {
+    check("a", cal.one.a, cal.one.a_sigma, truth.one.a);
+    check("b", cal.one.b, cal.one.b_sigma, truth.one.b);
+  } else if (cal.axes == 2) {
+    const auto &c = cal.two, &t = truth.two;
+    check("a_x", c.a_x, c.a_x_sigma, t.a_x);
+    check("b_x", c.b_x, c.b_x_sigma, t.b_x);
+    check("alpha_deg", c.alpha_deg, c.alpha_deg_sigma, t.alpha_deg);
+    check("a_z", c.a_z, c.a_z_sigma, t.a_z);
+    check("b_z", c.b_z, c.b_z_sigma, t.b_z);
+    check("beta_deg", c.beta_deg, c.beta_deg_sigma, t.beta_deg);
+  } else {
+    for (int i = 0; i < 3; ++i) {
+      check("bias", cal.three.bias[i], cal.three.bias_sigma[i], truth.three.bias[i]);
+      check("scale", cal.three.scale[i], cal.three.scale_sigma[i], truth.three.scale[i]);
+    }
+    EXPECT_LT((cal.three.correction - truth.three.correction).cwiseAbs().maxCoeff(), 2e-3);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Presets, FixtureCalibration,
+                         ::testing::Values("study-1axis", "study-2axis", "mems-3axis"));
+
+TEST_F(Cli, SimulateIsReproducibleAndFollowsTheRecordingFormat) {
+  ASSERT_EQ(run("simulate --preset study-2axis --mode fixture --seed 9 --out a.csv").code, 0);
+  ASSERT_EQ(run("simulate --preset study-2axis --mode fixture --seed 9 --out b.csv").code, 0);
+  ASSERT_EQ(run("simulate --preset study-2axis --mode fixture --seed 10 --out c.csv").code, 0);
+  // The data, not the comments (which name each run's truth file).
+  auto data = [&](const char* name) {
+    std::istringstream in(slurp(path(name)));
+    std::string line, out;
+    while (std::getline(in, line))
+      if (line.empty() || line[0] != '#') out += line + "\n";
+    return out;
+  };
+  EXPECT_TRUE(data("a.csv") == data("b.csv")) << "same seed, different recordings";
+  EXPECT_FALSE(data("a.csv") == data("c.csv")) << "different seeds, same recording";
+  const auto rec = accelcal::io::read_recording(path("a.csv").string());
+  EXPECT_EQ(rec.axes(), 2);
+  EXPECT_TRUE(rec.has(accelcal::io::Column::kPhiDeg));
+  EXPECT_FALSE(rec.has(accelcal::io::Column::kAy));
+  EXPECT_TRUE(rec.warnings.empty());
+}
+
+TEST_F(Cli, SimulateToStdoutNeedsATruthPath) {
+  Outcome r = run("simulate --preset study-1axis --out -");
+  EXPECT_EQ(r.code, 2);
+  r = run("simulate --preset study-1axis --out - --truth t.json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("# accelcal simulate", 0), 0u);
+  EXPECT_TRUE(fs::exists(path("t.json")));
+}
+
+TEST_F(Cli, CalibrateReadsStdinAndWritesStdout) {
+  ASSERT_EQ(run("simulate --preset study-1axis --mode fixture --out rec.csv").code, 0);
+  const Outcome r = run("calibrate --input - --out - --json", slurp(path("rec.csv")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  // stdout holds the calibration JSON followed by the JSON summary.
+  EXPECT_NE(r.out.find("\"format\": \"accelcal-calibration\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"parameters\""), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, UndeterminedIsExit3AndWritesNothing) {
+  // Free mode: no known orientations, which this build cannot calibrate.
+  ASSERT_EQ(run("simulate --out free.csv --seed 4").code, 0);
+  write("cal.json", "keep me");
+  Outcome r = run("calibrate --input free.csv --out cal.json");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u);
+  EXPECT_EQ(slurp(path("cal.json")), "keep me");
+
+  // Three 3-axis poses (fewer than the 4 the 12 parameters need).
+  write("three.csv",
+        "t,ax,ay,az,pose,ref_x,ref_y,ref_z\n"
+        "0,0,0,1,0,0,0,1\n0.1,0,0,1,0,0,0,1\n0.2,0,0,1,0,0,0,1\n0.3,0,0,1,0,0,0,1\n"
+        "0.4,0,0,1,0,0,0,1\n0.5,0,0,1,0,0,0,1\n0.6,0,0,1,0,0,0,1\n0.7,0,0,1,0,0,0,1\n"
+        "1.0,1,0,0,1,1,0,0\n1.1,1,0,0,1,1,0,0\n1.2,1,0,0,1,1,0,0\n1.3,1,0,0,1,1,0,0\n"
+        "1.4,1,0,0,1,1,0,0\n1.5,1,0,0,1,1,0,0\n1.6,1,0,0,1,1,0,0\n1.7,1,0,0,1,1,0,0\n"
+        "2.0,0,1,0,2,0,1,0\n2.1,0,1,0,2,0,1,0\n2.2,0,1,0,2,0,1,0\n2.3,0,1,0,2,0,1,0\n"
+        "2.4,0,1,0,2,0,1,0\n2.5,0,1,0,2,0,1,0\n2.6,0,1,0,2,0,1,0\n2.7,0,1,0,2,0,1,0\n");
+  r = run("calibrate --input three.csv --out new.json");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("add poses"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("new.json")));
+}
+
+TEST_F(Cli, BadInputIsExit2WithFileAndLine) {
+  struct Case {
+    const char* text;
+    int line;
+  } cases[] = {
+      {"", 0},                           // empty file
+      {"# only a comment\n", 0},         // no header
+      {"ax,ay,az\n1,2,3\n", 1},          // no t
+      {"t,temp_c\n0,25\n", 1},           // no axis column
+      {"t,ax,ay\n0,1,2\n", 1},           // axes that pick no model
+      {"t,ax\n0,1\n# c\n0.1,abc\n", 4},  // not a number
+      {"t,ax\n0,1\n0.1,nan\n", 3},       // NaN
+      {"t,ax\n0,1\n0.1,inf\n", 3},       // Inf
+      {"t,ax\n0,1\n0.1,1,2\n", 3},       // wrong field count
+      {"t,ax\n0,1\n0.2,1\n0.1,1\n", 4},  // time going backwards
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    const std::string name = "bad" + std::to_string(k++) + ".csv";
+    write(name, c.text);
+    const Outcome r = run("calibrate --input " + name + " --out out.json");
+    EXPECT_EQ(r.code, 2) << name << ": " << r.err;
+    const std::string prefix =
+        "error: " + name + (c.line > 0 ? ":" + std::to_string(c.line) + ": " : ":");
+    EXPECT_EQ(r.err.rfind(prefix, 0), 0u) << "expected '" << prefix << "...', got: " << r.err;
+    EXPECT_FALSE(fs::exists(path("out.json"))) << name;
+  }
+  const Outcome r = run("calibrate --input missing.csv --out out.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("missing.csv"), std::string::npos);
+}
+
+TEST_F(Cli, UnwritableOutputIsExit4AndNamesThePath) {
+  ASSERT_EQ(run("simulate --preset study-1axis --mode fixture --out rec.csv").code, 0);
+  const Outcome r = run("calibrate --input rec.csv --out no/such/dir/cal.json");
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("no/such/dir/cal.json"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, TruthComparisonIsPrinted) {
+  ASSERT_EQ(run("simulate --preset mems-3axis --mode fixture --seed 2 --out rec.csv").code, 0);
+  const Outcome r = run("calibrate --input rec.csv --out cal.json --truth rec.truth.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("error/sigma"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("verdict"), std::string::npos) << r.out;
+}
+
+}  // namespace
