@@ -1,0 +1,191 @@
+#include "accelcal/calibration/segmentation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "accelcal/static_detector.hpp"
+
+namespace accelcal::calibration {
+namespace {
+
+using Interval = std::pair<std::size_t, std::size_t>;  // first, last sample
+
+double median_of(std::vector<double> v) {
+  const std::size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  double m = v[mid];
+  if (v.size() % 2 == 0) {
+    m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
+  }
+  return m;
+}
+
+std::size_t index_at_or_after(const Eigen::VectorXd& t, double when) {
+  const double* p = std::lower_bound(t.data(), t.data() + t.size(), when);
+  return static_cast<std::size_t>(p - t.data());
+}
+
+template <int K>
+Result<std::vector<Interval>> detect(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
+                                     double min_still) {
+  StaticDetector<double, K> det;
+  StaticDetectorConfig<double> c;
+  c.min_still_duration = min_still;
+  if (const Status s = det.configure(c); !s.ok()) return s;
+  std::vector<Interval> out;
+  auto take = [&](const StaticSegment<double, K>& s) {
+    const std::size_t first = index_at_or_after(t, s.t_begin);
+    const double* e = std::upper_bound(t.data(), t.data() + t.size(), s.t_end);
+    const auto last = static_cast<std::size_t>(e - t.data()) - 1;
+    if (last > first) out.emplace_back(first, last);
+  };
+  for (Eigen::Index i = 0; i < t.size(); ++i) {
+    const Eigen::Matrix<double, K, 1> xi = x.row(i).transpose();
+    const Result<bool> r = det.push(t[i], xi);
+    if (!r) return r.status();
+    if (*r) take(det.segment());
+  }
+  if (det.flush()) take(det.segment());
+  return out;
+}
+
+// Glitches in a swinging stretch: farther than k·noise from the median of
+// the 7 samples around (a Hampel filter; the median follows a smooth swing).
+bool hampel_glitch(const Eigen::MatrixXd& x, Eigen::Index i, Eigen::Index lo, Eigen::Index hi,
+                   const Eigen::VectorXd& scale, double k) {
+  double buf[7];
+  for (Eigen::Index a = 0; a < x.cols(); ++a) {
+    if (!(scale[a] > 0.0)) continue;
+    int n = 0;
+    for (Eigen::Index j = std::max(lo, i - 3); j <= std::min(hi, i + 3); ++j) buf[n++] = x(j, a);
+    std::nth_element(buf, buf + n / 2, buf + n);
+    if (std::abs(x(i, a) - buf[n / 2]) > k * scale[a]) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Result<std::vector<RecordedPose>> segment_recording(
+    const Eigen::Ref<const Eigen::VectorXd>& t_in,
+    const Eigen::Ref<const Eigen::MatrixXd>& readings, const SegmentationOptions& options) {
+  const Eigen::Index n = t_in.size();
+  const Eigen::Index k = readings.cols();
+  if (n < 10 || readings.rows() != n || k < 1 || k > 3) {
+    return Status(StatusCode::kInvalidArgument, "segment_recording: sizes out of domain");
+  }
+  if (!t_in.allFinite() || !readings.allFinite()) {
+    return Status(StatusCode::kInvalidArgument, "segment_recording: non-finite value");
+  }
+  for (Eigen::Index i = 1; i < n; ++i) {
+    if (t_in[i] < t_in[i - 1]) {
+      return Status(StatusCode::kInvalidArgument, "segment_recording: time went backwards");
+    }
+  }
+  if (!(options.min_still_duration >= 0.0) || !(options.glitch_k > 0.0) ||
+      !(options.max_settle_lookback >= 0.0) || !(options.max_fit_rms_ratio > 1.0)) {
+    return Status(StatusCode::kInvalidArgument, "segment_recording: options out of domain");
+  }
+  const Eigen::VectorXd t = t_in;
+  const Eigen::MatrixXd x = readings;
+
+  Result<std::vector<Interval>> found = k == 1   ? detect<1>(t, x, options.min_still_duration)
+                                        : k == 2 ? detect<2>(t, x, options.min_still_duration)
+                                                 : detect<3>(t, x, options.min_still_duration);
+  if (!found) return found.status();
+
+  std::vector<RecordedPose> poses;
+  Eigen::Index prev_last = -1;
+  for (const Interval& iv : *found) {
+    const auto i0 = static_cast<Eigen::Index>(iv.first);
+    const auto i1 = static_cast<Eigen::Index>(iv.second);
+    const Eigen::Index len = i1 - i0 + 1;
+    RecordedPose pose;
+    pose.first = iv.first;
+    pose.last = iv.second;
+    pose.t_begin = t[i0];
+    pose.t_end = t[i1];
+
+    // Glitches inside the pose: far from the pose median in MAD units.
+    Eigen::VectorXd med(k), scale(k);
+    for (Eigen::Index a = 0; a < k; ++a) {
+      const auto col = x.col(a).segment(i0, len);
+      std::vector<double> v(col.data(), col.data() + len);
+      med[a] = median_of(v);
+      for (double& e : v) e = std::abs(e - med[a]);
+      scale[a] = 1.4826 * median_of(std::move(v));
+    }
+    std::vector<char> bad(static_cast<std::size_t>(len), 0);
+    for (Eigen::Index i = 0; i < len; ++i) {
+      for (Eigen::Index a = 0; a < k; ++a) {
+        if (scale[a] > 0.0 && std::abs(x(i0 + i, a) - med[a]) > options.glitch_k * scale[a]) {
+          bad[static_cast<std::size_t>(i)] = 1;
+        }
+      }
+    }
+    Eigen::VectorXd sum = Eigen::VectorXd::Zero(k), sum2 = Eigen::VectorXd::Zero(k);
+    for (Eigen::Index i = 0; i < len; ++i) {
+      if (bad[static_cast<std::size_t>(i)]) {
+        ++pose.glitches;
+        continue;
+      }
+      const Eigen::VectorXd d = x.row(i0 + i).transpose() - med;
+      sum += d;
+      sum2 += d.cwiseProduct(d);
+      ++pose.samples;
+    }
+    if (pose.samples < 2) continue;
+    const double m = static_cast<double>(pose.samples);
+    const Eigen::VectorXd mean_d = sum / m;
+    pose.mean = med + mean_d;
+    pose.noise = ((sum2 - m * mean_d.cwiseProduct(mean_d)) / (m - 1.0)).cwiseMax(0.0).cwiseSqrt();
+    pose.mean_sigma = pose.noise / std::sqrt(m);
+
+    // A settling swing before the pose: fit it with the pose over a growing
+    // look-back, and keep the longest fit that still explains the data to
+    // noise (a longer one that fails has reached the hand's motion).
+    if (options.fit_transients && options.max_settle_lookback > 0.0) {
+      Eigen::Index tried = -1;
+      for (double frac : {0.25, 0.5, 1.0}) {
+        const double from = t[i0] - frac * options.max_settle_lookback;
+        const auto j0 =
+            std::max(static_cast<Eigen::Index>(index_at_or_after(t, from)), prev_last + 1);
+        if (j0 + 10 > i0 || j0 == tried) continue;
+        tried = j0;
+        std::vector<Eigen::Index> keep;
+        keep.reserve(static_cast<std::size_t>(i1 - j0 + 1));
+        for (Eigen::Index i = j0; i <= i1; ++i) {
+          const bool glitch = i >= i0 ? bad[static_cast<std::size_t>(i - i0)] != 0
+                                      : hampel_glitch(x, i, j0, i1, pose.noise, options.glitch_k);
+          if (!glitch) keep.push_back(i);
+        }
+        Eigen::VectorXd ft(static_cast<Eigen::Index>(keep.size()));
+        Eigen::MatrixXd fx(ft.size(), k);
+        for (Eigen::Index r = 0; r < ft.size(); ++r) {
+          ft[r] = t[keep[static_cast<std::size_t>(r)]];
+          fx.row(r) = x.row(keep[static_cast<std::size_t>(r)]);
+        }
+        const Result<TransientFit> f = fit_transient(ft, fx, options.fit);
+        if (!f || !f->oscillation()) break;
+        bool fits = true;
+        for (Eigen::Index a = 0; a < k; ++a) {
+          fits = fits && f->axes[static_cast<std::size_t>(a)].residual_rms <=
+                             options.max_fit_rms_ratio * pose.noise[a];
+        }
+        if (!fits) break;
+        for (Eigen::Index a = 0; a < k; ++a) {
+          pose.mean[a] = f->axes[static_cast<std::size_t>(a)].offset;
+          pose.mean_sigma[a] = f->axes[static_cast<std::size_t>(a)].offset_sigma;
+        }
+        pose.transient_fitted = true;
+        pose.settle_begin = t[j0];
+      }
+    }
+    prev_last = i1;
+    poses.push_back(std::move(pose));
+  }
+  return poses;
+}
+
+}  // namespace accelcal::calibration

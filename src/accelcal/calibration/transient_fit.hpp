@@ -1,0 +1,110 @@
+// accelcal::calibration: fitting the settling transient (the study's Model 2).
+//
+//   x_k(τ) = offset_k − amplitude_k·e^(−damping·τ)·sin(omega·τ + phase_k),
+//   τ = t − t[0],
+//
+// over one or more axes k that share damping and omega (one pendulum seen by
+// several axes) and have their own amplitude, phase and offset. The fit needs
+// no starting values: the frequency comes from the spectral peaks of the
+// detrended signal, then for each candidate frequency a variable-projection
+// search over (damping, omega) solves the linear part (offset and the two
+// quadrature amplitudes of every axis) exactly, and Ceres polishes the best
+// candidates jointly. Results follow the contract's fit-transient convention.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <vector>
+
+#include "accelcal/result.hpp"
+#include "accelcal/status.hpp"
+#include "accelcal/transient.hpp"
+
+namespace accelcal::calibration {
+
+struct TransientFitOptions {
+  /// Ceres iterations per start.
+  int max_iterations = 100;
+  /// The oscillation must explain at least this much: (RSS of a constant −
+  /// RSS of the fit) / residual variance, summed over axes. Pure noise gives
+  /// O(10) (the search picks the best-matching noise); a real swing gives
+  /// thousands or more.
+  double min_significance = 100.0;
+  /// ... and at least one axis must have amplitude / amplitude_sigma above this.
+  double min_amplitude_snr = 5.0;
+  /// Clipping of the robust mean (in MAD-derived standard deviations).
+  double robust_clip_k = 3.5;
+};
+
+enum class TransientOutcome {
+  /// A damped oscillation was fitted; every field is meaningful.
+  kOscillation,
+  /// The data show no oscillation. Only offset / offset_sigma / residual_rms
+  /// are meaningful (offset = the robust mean); amplitude, damping, omega,
+  /// phase and their sigmas are zero.
+  kNoOscillation,
+};
+
+/// Human-readable name of an outcome ("oscillation", "no oscillation").
+const char* to_string(TransientOutcome outcome) noexcept;
+
+struct TransientAxisFit {
+  double amplitude = 0.0;  ///< > 0 (contract convention)
+  double amplitude_sigma = 0.0;
+  double phase = 0.0;  ///< rad, in (−π, π]
+  double phase_sigma = 0.0;
+  double offset = 0.0;  ///< X_static
+  double offset_sigma = 0.0;
+  double residual_rms = 0.0;
+};
+
+struct TransientFit {
+  TransientOutcome outcome = TransientOutcome::kNoOscillation;
+  double t0 = 0.0;       ///< time of the first sample; τ = t − t0
+  double damping = 0.0;  ///< σ, 1/s
+  double damping_sigma = 0.0;
+  double omega = 0.0;  ///< ω, rad/s (≥ 0)
+  double omega_sigma = 0.0;
+  std::vector<TransientAxisFit> axes;
+  double residual_rms = 0.0;  ///< over all axes and samples
+  /// (RSS of a constant − RSS of the model) / residual variance.
+  double significance = 0.0;
+  std::size_t samples = 0;  ///< per axis
+  int starts = 0;           ///< Ceres starts tried
+
+  bool oscillation() const noexcept { return outcome == TransientOutcome::kOscillation; }
+  /// The core-model parameters of one axis (τ-based), for evaluation.
+  TransientParams<double> params(std::size_t axis) const;
+};
+
+/// Fits the transient to `readings` (one row per sample, one column per
+/// axis) taken at times `t` (seconds, non-decreasing).
+/// Returns:
+///  - kInvalidArgument: fewer than 10 samples, rows of `readings` ≠ size of
+///    `t`, no column, a non-finite value, time going backwards, or all
+///    samples at one time;
+///  - kNotConverged: an oscillation is evident but no Ceres start converged;
+///  - kRankDeficient: the fit converged but its covariance is singular (the
+///    data do not determine the parameters);
+///  - otherwise a TransientFit whose outcome says whether there was an
+///    oscillation at all (kNoOscillation is a normal result, not an error).
+Result<TransientFit> fit_transient(const Eigen::Ref<const Eigen::VectorXd>& t,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& readings,
+                                   const TransientFitOptions& options = {});
+
+struct RobustMean {
+  double mean = 0.0;   ///< mean of the samples within clip_k·σ of the median
+  double sigma = 0.0;  ///< its standard uncertainty, noise / √used
+  double noise = 0.0;  ///< standard deviation of the kept samples
+  std::size_t used = 0;
+};
+
+/// Median/MAD-clipped mean: samples farther than clip_k·1.4826·MAD from the
+/// median are dropped, the rest averaged (nearly as efficient as the mean on
+/// Gaussian noise, and blind to glitches).
+/// Returns kInvalidArgument for fewer than 2 samples, a non-finite sample or
+/// clip_k ≤ 0.
+Result<RobustMean> robust_mean(const Eigen::Ref<const Eigen::VectorXd>& x, double clip_k = 3.5);
+
+}  // namespace accelcal::calibration

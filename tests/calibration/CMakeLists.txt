@@ -1,0 +1,13 @@
+# Core parts (model, detector): strict core warnings, no host library.
+accelcal_add_test(test_transient CORE SOURCES test_transient.cpp test_static_detector.cpp)
+
+# The fit and the segmentation (host, Ceres). Ceres is linked privately by the library; the test
+# includes ceres/jet.h itself to check that ceres::Jet passes through the core.
+find_package(Ceres 2.1 REQUIRED)
+accelcal_add_test(test_transient_fit SOURCES test_transient_fit.cpp test_segmentation.cpp
+                  LIBS accelcal::calibration Ceres::ceres)
+
+# Issue 4 item 6: the fit-versus-wait figure (a program, not a test).
+add_executable(transient_figure transient_figure.cpp)
+target_link_libraries(transient_figure PRIVATE accelcal::calibration)
+accelcal_host_warnings(transient_figure)
