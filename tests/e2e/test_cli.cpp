@@ -139,6 +139,23 @@ TEST_P(FixtureCalibration, RecoversTheTruthWithinItsSigma) {
 INSTANTIATE_TEST_SUITE_P(Presets, FixtureCalibration,
                          ::testing::Values("study-1axis", "study-2axis", "mems-3axis"));
 
+TEST_F(Cli, FixtureWithoutPoseColumnIsSegmentedByItself) {
+  ASSERT_EQ(
+      run("simulate --preset mems-3axis --mode fixture --no-pose-column --seed 8 --glitch-rate "
+          "0.003 --out rec.csv")
+          .code,
+      0);
+  const Outcome r = run("calibrate --input rec.csv --out cal.json --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
+  const auto truth = accelcal::io::read_calibration(path("rec.truth.json").string());
+  EXPECT_EQ(cal.poses, 14);  // six faces and eight corners, each found once
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(cal.three.bias[i] - truth.three.bias[i]), 4.0 * cal.three.bias_sigma[i]);
+    EXPECT_LT(std::abs(cal.three.scale[i] - truth.three.scale[i]), 4.0 * cal.three.scale_sigma[i]);
+  }
+}
+
 TEST_F(Cli, SimulateIsReproducibleAndFollowsTheRecordingFormat) {
   ASSERT_EQ(run("simulate --preset study-2axis --mode fixture --seed 9 --out a.csv").code, 0);
   ASSERT_EQ(run("simulate --preset study-2axis --mode fixture --seed 9 --out b.csv").code, 0);

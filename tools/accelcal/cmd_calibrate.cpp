@@ -212,7 +212,7 @@ int run_calibrate(const CalibrateOptions& o) {
                          {"t_end", p.t_end},
                          {"samples", p.samples},
                          {"glitches_dropped", p.rejected},
-                         {"settling_dropped", p.settling},
+                         {"transient_fitted", p.transient_fitted},
                          {"mean", {p.mean.x(), p.mean.y(), p.mean.z()}},
                          {"noise", {p.noise.x(), p.noise.y(), p.noise.z()}}});
   }

@@ -15,20 +15,23 @@ struct PoseEstimate {
   int label = -1;                   ///< the pose column's value, or the detector's index
   std::size_t first = 0, last = 0;  ///< row range of the samples used (inclusive)
   double t_begin = 0.0, t_end = 0.0;
-  std::size_t samples = 0;                          ///< samples behind the mean
-  std::size_t rejected = 0;                         ///< glitch samples dropped
-  std::size_t settling = 0;                         ///< leading samples dropped as settling swing
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();   ///< per axis (unused axes 0)
-  Eigen::Vector3d noise = Eigen::Vector3d::Zero();  ///< per-axis standard deviation
+  std::size_t samples = 0;   ///< samples behind the mean
+  std::size_t rejected = 0;  ///< glitch samples dropped
+  /// The mean is X_static of a fitted settling swing (the study's Model 2).
+  bool transient_fitted = false;
+  Eigen::Vector3d mean_sigma = Eigen::Vector3d::Zero();  ///< 1σ of mean
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();        ///< per axis (unused axes 0)
+  Eigen::Vector3d noise = Eigen::Vector3d::Zero();       ///< per-axis standard deviation
   /// The fixture's known value, when the recording has it: angle_deg (1-axis),
   /// phi_deg (2-axis) in known.x(), or ref_x/y/z.
   bool has_known = false;
   Eigen::Vector3d known = Eigen::Vector3d::Zero();
 };
 
-/// The poses of `rec`: by its pose column when present (labels < 0 are
-/// motion), else by the core's streaming static detector. Each pose loses
-/// its settling swing and its glitch samples. Problems that do not stop the
+/// The poses of `rec`, found by calibration::segment_recording (the core's
+/// static detector, glitch removal, settling-swing fit): over the whole
+/// recording, or, when it has a pose column, within each labelled run
+/// (labels < 0 are motion), taking the run's longest still stretch. Problems that do not stop the
 /// calibration (a pose too short, a fixture value that changes inside a
 /// pose) are appended to `warnings`.
 std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::string>& warnings);
