@@ -9,6 +9,9 @@
 #if CONSUMER_WITH_IO
 #include <accelcal/io/recording.hpp>
 #endif
+#if CONSUMER_WITH_CERES
+#include <accelcal/calibration/transient_fit.hpp>
+#endif
 #if CONSUMER_WITH_SIMULATION
 #include <accelcal/simulation/virtual_accelerometer.hpp>
 #endif
@@ -22,6 +25,12 @@ int main() {
 #if CONSUMER_WITH_IO
   const auto rec = accelcal::io::parse_recording("t,ax\n0,1\n", "inline");
   if (rec.size() != 1 || rec.axes() != 1) return 2;
+#endif
+#if CONSUMER_WITH_CERES
+  Eigen::VectorXd x(8);
+  x << 1.0, 1.1, 0.9, 1.05, 0.95, 1.02, 0.98, 9.0;  // one outlier
+  const auto m = accelcal::calibration::robust_mean(x);
+  if (!m.ok() || m->mean < 0.9 || m->mean > 1.1) return 5;
 #endif
 #if CONSUMER_WITH_SIMULATION
   if (accelcal::simulation::find_preset("mems-3axis") == nullptr) return 3;
