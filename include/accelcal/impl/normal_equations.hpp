@@ -1,0 +1,106 @@
+// accelcal internal: streaming linear least squares through normal equations.
+//
+// A model y = theta^T x with P regressors and K outputs that share them (the
+// 3 axes of a 3-axis sensor share the regressors [u; 1]). Rows are folded
+// into H = sum x x^T, G = sum x y^T and sum y^2 as they arrive, so memory is
+// O(1) in the number of rows, which is what a microcontroller can afford.
+// The solve uses a fixed-size symmetric eigendecomposition of the
+// Jacobi-scaled H: it gives the solution, the inverse (for covariances) and
+// an honest rank test in one step; nothing is allocated.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <cstddef>
+#include <limits>
+
+#include "accelcal/status.hpp"
+
+namespace accelcal::impl {
+
+template <typename Scalar, int P, int K>
+class NormalEquations {
+ public:
+  using Regressor = Eigen::Matrix<Scalar, P, 1>;
+  using Observation = Eigen::Matrix<Scalar, K, 1>;
+  using Coefficients = Eigen::Matrix<Scalar, P, K>;
+  using Normal = Eigen::Matrix<Scalar, P, P>;
+
+  struct Solution {
+    Coefficients theta;  // column k: the coefficients of output k
+    Normal h_inverse;    // (sum x x^T)^-1: covariance of theta_k / sigma_k^2
+    Observation rss;     // residual sum of squares of each output
+  };
+
+  NormalEquations() noexcept { reset(); }
+
+  void reset() noexcept {
+    h_.setZero();
+    g_.setZero();
+    yy_.setZero();
+    count_ = 0;
+  }
+
+  /// Caller guarantees finite values (the public wrappers check).
+  void add(const Regressor& x, const Observation& y) noexcept {
+    h_.noalias() += x * x.transpose();
+    g_.noalias() += x * y.transpose();
+    yy_ += y.cwiseAbs2();
+    ++count_;
+  }
+
+  std::size_t count() const noexcept { return count_; }
+
+  /// kRankDeficient: fewer rows than unknowns, or the rows leave a
+  /// combination of the unknowns undetermined (relative to the scalar's
+  /// precision). kNotConverged: the eigensolver failed (not expected for
+  /// finite input).
+  Status solve(Solution& out) const noexcept {
+    using std::sqrt;
+    if (count_ < static_cast<std::size_t>(P)) {
+      return Status(StatusCode::kRankDeficient, "fewer observations than unknowns");
+    }
+    // Jacobi scaling makes the rank test independent of the regressors' units.
+    Regressor d;
+    for (int i = 0; i < P; ++i) {
+      if (!(h_(i, i) > Scalar(0))) {
+        return Status(StatusCode::kRankDeficient, "a regressor is zero in every observation");
+      }
+      d(i) = Scalar(1) / sqrt(h_(i, i));
+    }
+    const Normal scaled = d.asDiagonal() * h_ * d.asDiagonal();
+    const Eigen::SelfAdjointEigenSolver<Normal> eig(scaled, Eigen::ComputeEigenvectors);
+    if (eig.info() != Eigen::Success) {
+      return Status(StatusCode::kNotConverged, "eigendecomposition of the normal matrix failed");
+    }
+    const Regressor& lambda = eig.eigenvalues();  // ascending
+    // The normal matrix squares the condition number; the threshold admits
+    // a design condition of about 1/sqrt(100 P eps) (3e6 in double, 150 in
+    // float), beyond which the parameters are noise.
+    const Scalar tol = Scalar(100) * static_cast<Scalar>(P) *
+                       std::numeric_limits<Scalar>::epsilon() * lambda(P - 1);
+    if (!(lambda(0) > tol)) {
+      return Status(StatusCode::kRankDeficient, "the observations do not determine all parameters");
+    }
+    const Normal inv_scaled =
+        eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+    out.h_inverse = d.asDiagonal() * inv_scaled * d.asDiagonal();
+    out.theta.noalias() = out.h_inverse * g_;
+    for (int k = 0; k < K; ++k) {
+      const Scalar rss = yy_(k) - Scalar(2) * out.theta.col(k).dot(g_.col(k)) +
+                         out.theta.col(k).dot(h_ * out.theta.col(k));
+      out.rss(k) = rss > Scalar(0) ? rss : Scalar(0);  // rounding can make it slightly negative
+    }
+    return Status::Ok();
+  }
+
+ private:
+  Normal h_;
+  Coefficients g_;
+  Observation yy_;
+  std::size_t count_ = 0;
+};
+
+}  // namespace accelcal::impl
