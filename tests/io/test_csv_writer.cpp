@@ -285,16 +285,18 @@ TEST(io_AtomicOutput, DirectoryTargetIsRefused) {
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"sub"});
 }
 
-TEST(io_AtomicOutput, ReadOnlyFolder) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root writes anywhere";
+// A target that cannot be written (here a folder in its place, which fails
+// for root too): OutputError, the folder and its content untouched, and no
+// temporary left beside it.
+TEST(io_AtomicOutput, UnwritableTargetIsLeftAlone) {
   TempDir dir;
-  const std::string sub = dir.file("ro");
-  std::filesystem::create_directory(sub);
-  write_file(sub + "/out.csv", "old");
-  ASSERT_EQ(::chmod(sub.c_str(), 0555), 0);
-  EXPECT_THROW(write_file_atomically(sub + "/out.csv", "new"), OutputError);
-  ASSERT_EQ(::chmod(sub.c_str(), 0755), 0);
-  EXPECT_EQ(slurp(sub + "/out.csv"), "old");
+  const std::string target = dir.file("out.csv");
+  std::filesystem::create_directory(target);
+  write_file(target + "/inside", "old");
+  EXPECT_THROW(write_file_atomically(target, "new"), OutputError);
+  EXPECT_TRUE(std::filesystem::is_directory(target));
+  EXPECT_EQ(slurp(target + "/inside"), "old");
+  EXPECT_EQ(dir.entries().size(), 1u) << "a temporary was left behind";
 }
 
 // A full disk, for real: a file size limit makes write(2) fail with EFBIG
@@ -329,7 +331,7 @@ TEST(io_AtomicOutput, DiskFullLeavesExistingFileAndNoTemporary) {
 // stdout on /dev/full: the error shows up at the latest in commit().
 TEST(io_AtomicOutput, StdoutToDevFull) {
   const int full = ::open("/dev/full", O_WRONLY);
-  if (full < 0) GTEST_SKIP() << "no /dev/full";
+  ASSERT_GE(full, 0) << "Linux always has /dev/full";
   const int saved = ::dup(STDOUT_FILENO);
   ::dup2(full, STDOUT_FILENO);
   ::close(full);
