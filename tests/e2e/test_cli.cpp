@@ -156,6 +156,111 @@ TEST_F(Cli, FixtureWithoutPoseColumnIsSegmentedByItself) {
   }
 }
 
+// apply: one row per input row, the contract's columns, and calibrated
+// readings that match the fixture's known orientation in the still poses.
+TEST_F(Cli, ApplyWritesTheContractColumnsForEachModel) {
+  struct Case {
+    const char* preset;
+    const char* header;
+  } cases[] = {{"study-1axis", "t,gx,alpha_deg"},
+               {"study-2axis", "t,gx,gz,phi_deg"},
+               {"mems-3axis", "t,gx,gy,gz,roll_deg,pitch_deg,theta_deg,phi_deg"}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.preset);
+    ASSERT_EQ(
+        run(std::string("simulate --preset ") + c.preset + " --mode fixture --seed 3 --out rec.csv")
+            .code,
+        0);
+    ASSERT_EQ(run("calibrate --input rec.csv --out cal.json").code, 0);
+    const Outcome r = run("apply --cal cal.json --input rec.csv --out out.csv");
+    ASSERT_EQ(r.code, 0) << r.err;
+    std::istringstream lines(slurp(path("out.csv")));
+    std::string line;
+    do std::getline(lines, line);
+    while (!line.empty() && line[0] == '#');
+    EXPECT_EQ(line, c.header);
+    const auto in = accelcal::io::read_recording(path("rec.csv").string());
+    std::size_t rows = 0;
+    double worst = 0.0;
+    while (std::getline(lines, line)) {
+      ASSERT_LT(rows, in.size());
+      // The last second of each pose is settled: calibrated = known ideal.
+      const bool settled = in.pose[rows] >= 0 && rows + 100 < in.size() &&
+                           in.pose[rows + 100] == in.pose[rows] && rows >= 300 &&
+                           in.pose[rows - 300] == in.pose[rows];
+      std::istringstream f(line);
+      std::string field;
+      std::vector<double> v;
+      while (std::getline(f, field, ',')) v.push_back(std::stod(field));
+      EXPECT_EQ(v[0], in.t[rows]);
+      if (settled) {
+        if (in.axes() == 1)
+          worst = std::max(worst,
+                           std::abs(v[1] - std::cos(in.angle_deg[rows] * 3.14159265358979 / 180)));
+        if (in.axes() == 2)
+          worst =
+              std::max(worst, std::abs(v[2] - std::cos(in.phi_deg[rows] * 3.14159265358979 / 180)));
+        if (in.axes() == 3)
+          worst = std::max({worst, std::abs(v[1] - in.ref_x[rows]), std::abs(v[2] - in.ref_y[rows]),
+                            std::abs(v[3] - in.ref_z[rows])});
+      }
+      ++rows;
+    }
+    EXPECT_EQ(rows, in.size());
+    // 2 mg noise per sample: 6σ plus the fixture's 0.05° placement error.
+    EXPECT_LT(worst, 0.015);
+  }
+}
+
+TEST_F(Cli, ApplyRefusesABadCalibrationAndWritesNothing) {
+  ASSERT_EQ(run("simulate --preset mems-3axis --mode fixture --out rec.csv").code, 0);
+  ASSERT_EQ(run("calibrate --input rec.csv --out cal.json").code, 0);
+  std::string json = slurp(path("cal.json"));
+  const std::string key = "\"version\": 1";
+  ASSERT_NE(json.find(key), std::string::npos);
+  write("newer.json", std::string(json).replace(json.find(key), key.size(), "\"version\": 2"));
+  write("out.csv", "keep me");
+  Outcome r = run("apply --cal newer.json --input rec.csv --out out.csv");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("error: newer.json", 0), 0u) << r.err;
+  EXPECT_EQ(slurp(path("out.csv")), "keep me");
+  write("truncated.json", json.substr(0, json.size() / 2));
+  r = run("apply --cal truncated.json --input rec.csv --out new.csv");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_FALSE(fs::exists(path("new.csv")));
+  // A 1-axis calibration on a 3-axis recording.
+  ASSERT_EQ(run("simulate --preset study-1axis --mode fixture --out one.csv").code, 0);
+  ASSERT_EQ(run("calibrate --input one.csv --out one.json").code, 0);
+  r = run("apply --cal one.json --input rec.csv --out new.csv");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_FALSE(fs::exists(path("new.csv")));
+}
+
+TEST_F(Cli, BlobRoundTripAndCorruptBlobRefused) {
+  ASSERT_EQ(run("simulate --preset mems-3axis --mode fixture --out rec.csv").code, 0);
+  ASSERT_EQ(run("calibrate --input rec.csv --out cal.json").code, 0);
+  Outcome r = run("apply --cal cal.json --blob cal.bin");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(fs::file_size(path("cal.bin")), 60u);
+  r = run("apply --blob cal.bin --out back.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto a = accelcal::io::read_calibration(path("cal.json").string());
+  const auto b = accelcal::io::read_calibration(path("back.json").string());
+  EXPECT_EQ(b.method, "from-blob");
+  // Stored as IEEE-754 binary32: equal to float precision.
+  EXPECT_LT((a.three.correction - b.three.correction).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((a.three.bias - b.three.bias).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((a.three.scale - b.three.scale).cwiseAbs().maxCoeff(), 1e-6);
+
+  std::string bytes = slurp(path("cal.bin"));
+  bytes[20] = static_cast<char>(bytes[20] ^ 0x10);
+  write("bad.bin", bytes);
+  r = run("apply --blob bad.bin --out bad.json");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("bad.bin"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("bad.json")));
+}
+
 TEST_F(Cli, SimulateIsReproducibleAndFollowsTheRecordingFormat) {
   ASSERT_EQ(run("simulate --preset study-2axis --mode fixture --seed 9 --out a.csv").code, 0);
   ASSERT_EQ(run("simulate --preset study-2axis --mode fixture --seed 9 --out b.csv").code, 0);

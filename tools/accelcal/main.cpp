@@ -11,9 +11,10 @@ namespace accelcal::tool {
 
 Subcommand register_simulate(CLI::App& parent);
 Subcommand register_calibrate(CLI::App& parent);
+Subcommand register_apply(CLI::App& parent);
 
 std::vector<Registrar> subcommands() {
-  return {register_simulate, register_calibrate};
+  return {register_simulate, register_calibrate, register_apply};
 }
 
 }  // namespace accelcal::tool

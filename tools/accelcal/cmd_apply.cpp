@@ -1,0 +1,204 @@
+// accelcal apply: a calibration applied to a recording, row by row, in
+// constant memory; and the calibration JSON <-> firmware blob conversion.
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "accelcal/axis1.hpp"
+#include "accelcal/axis2.hpp"
+#include "accelcal/axis3.hpp"
+#include "accelcal/blob.hpp"
+#include "accelcal/io/calibration_json.hpp"
+#include "accelcal/io/csv_writer.hpp"
+#include "accelcal/io/errors.hpp"
+#include "accelcal/io/input.hpp"
+#include "accelcal/io/output.hpp"
+#include "accelcal/io/recording.hpp"
+#include "accelcal/orientation.hpp"
+#include "command.hpp"
+
+namespace accelcal::tool {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+struct ApplyOptions {
+  std::string cal;
+  std::string input;
+  std::string out;
+  std::string blob;
+};
+
+Axis2Params<double> axis2_params(const io::Calibration2& c) {
+  return {c.a_x, c.b_x, c.alpha_deg * kDeg, c.a_z, c.b_z, c.beta_deg * kDeg};
+}
+
+// JSON -> blob: the parameters a device applies, as IEEE-754 floats.
+int write_blob(const io::CalibrationFile& cal, const std::string& path) {
+  std::uint8_t buf[kBlobMaxSize];
+  Result<std::size_t> n = Status(StatusCode::kInternal, "no axes");
+  if (cal.axes == 1) n = encode_blob(Axis1Params<double>{cal.one.a, cal.one.b}, buf, sizeof buf);
+  if (cal.axes == 2) n = encode_blob(axis2_params(cal.two), buf, sizeof buf);
+  if (cal.axes == 3) {
+    n = encode_blob(Axis3Correction<double>{cal.three.correction, cal.three.bias}, buf, sizeof buf);
+  }
+  if (!n.ok())
+    throw ToolError(kExitBadInput, "cannot encode the calibration as a blob: " +
+                                       std::string(n.status().message()));
+  io::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(buf), *n));
+  std::cerr << "apply: wrote a " << *n << "-byte " << cal.axes << "-axis blob to "
+            << io::output_display_name(path) << "\n";
+  return kExitOk;
+}
+
+// Blob -> JSON: the blob holds parameters only, so the uncertainties are
+// unknown (written as 0) and the method says where the file came from.
+int read_blob(const std::string& blob_path, const std::string& out) {
+  const std::string bytes = io::read_whole_file(blob_path);
+  const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());
+  const Result<BlobInfo> info = inspect_blob(data, bytes.size());
+  const std::string name = io::input_display_name(blob_path);
+  if (!info.ok())
+    throw ToolError(kExitBadInput,
+                    name + ": not a valid accelcal blob (" + info.status().message() + ")");
+  if (info->size != bytes.size())
+    throw ToolError(kExitBadInput, name + ": " + std::to_string(bytes.size() - info->size) +
+                                       " bytes after the blob");
+  io::CalibrationFile cal;
+  cal.axes = info->axes;
+  cal.method = "from-blob";
+  cal.extra["blob"] = {{"source", name},
+                       {"version", info->version},
+                       {"note", "the blob holds float parameters only: uncertainties unknown"}};
+  if (cal.axes == 1) {
+    const auto p = decode_axis1_blob(data, bytes.size());
+    if (!p.ok()) throw ToolError(kExitBadInput, name + ": " + p.status().message());
+    cal.one.a = p->a;
+    cal.one.b = p->b;
+  } else if (cal.axes == 2) {
+    const auto p = decode_axis2_blob(data, bytes.size());
+    if (!p.ok()) throw ToolError(kExitBadInput, name + ": " + p.status().message());
+    cal.two.a_x = p->a_x;
+    cal.two.b_x = p->b_x;
+    cal.two.alpha_deg = static_cast<double>(p->alpha) / kDeg;
+    cal.two.a_z = p->a_z;
+    cal.two.b_z = p->b_z;
+    cal.two.beta_deg = static_cast<double>(p->beta) / kDeg;
+  } else {
+    const auto c = decode_axis3_blob(data, bytes.size());
+    if (!c.ok()) throw ToolError(kExitBadInput, name + ": " + c.status().message());
+    cal.three.correction = c->C.cast<double>();
+    cal.three.bias = c->b.cast<double>();
+    const Result<Axis3Params<double>> p =
+        axis3_params_from_correction(Axis3Correction<double>{cal.three.correction, cal.three.bias});
+    if (!p.ok()) throw ToolError(kExitBadInput, name + ": " + p.status().message());
+    cal.three.scale = axis3_scale(*p);
+  }
+  io::write_calibration(out, cal);
+  return kExitOk;
+}
+
+int run_apply(const ApplyOptions& o) {
+  if (!o.blob.empty() && o.cal.empty()) {
+    if (o.out.empty()) throw ToolError(kExitBadInput, "--blob IN.bin needs --out CAL.json");
+    if (!o.input.empty())
+      throw ToolError(kExitBadInput, "--blob without --cal converts a blob; --input is not used");
+    return read_blob(o.blob, o.out);
+  }
+  if (o.cal.empty()) throw ToolError(kExitBadInput, "--cal CAL.json is required");
+  const io::CalibrationFile cal = io::read_calibration(o.cal);
+  if (!o.blob.empty()) {
+    if (!o.input.empty() || !o.out.empty())
+      throw ToolError(kExitBadInput, "--cal with --blob writes the blob only; drop --input/--out");
+    return write_blob(cal, o.blob);
+  }
+  if (o.input.empty() || o.out.empty())
+    throw ToolError(kExitBadInput, "--input REC.csv and --out OUT.csv are required");
+
+  io::RecordingReader reader(o.input);
+  for (const std::string& w : reader.warnings()) std::cerr << "warning: " << w << "\n";
+  const int axes = reader.layout().axes;
+  if (axes != cal.axes)
+    throw ToolError(kExitBadInput, reader.source() + ": a " + std::to_string(axes) +
+                                       "-axis recording, but " + o.cal + " is a " +
+                                       std::to_string(cal.axes) + "-axis calibration");
+
+  std::vector<std::string> columns;
+  if (axes == 3) columns = {"t", "gx", "gy", "gz", "roll_deg", "pitch_deg", "theta_deg", "phi_deg"};
+  if (axes == 2) columns = {"t", "gx", "gz", "phi_deg"};
+  if (axes == 1) columns = {"t", "gx", "alpha_deg"};
+
+  // Everything that can be refused is checked before the output exists.
+  const Axis1Params<double> p1{cal.one.a, cal.one.b};
+  const Result<Axis2Inverse<double>> inv2 = Axis2Inverse<double>::create(axis2_params(cal.two));
+  const Axis3Correction<double> c3{cal.three.correction, cal.three.bias};
+  if (axes == 1 && !validate(p1).ok())
+    throw ToolError(kExitBadInput, o.cal + ": " + validate(p1).message());
+  if (axes == 2 && !inv2.ok())
+    throw ToolError(kExitBadInput, o.cal + ": " + inv2.status().message());
+
+  io::AtomicOutput out(o.out);
+  io::CsvWriter writer(out, columns, {"accelcal apply --cal " + o.cal});
+  std::size_t clamped = 0, undefined = 0;
+  io::Sample s;
+  double row[8];
+  while (reader.next(s)) {
+    if (axes == 1) {
+      const Result<Axis1Angle<double>> a = invert_axis1(p1, s.ax);
+      if (!a.ok()) throw ToolError(kExitInternal, "1-axis inversion failed");
+      clamped += a->clamped ? 1 : 0;
+      writer.row({s.t, a->g, a->alpha / kDeg});
+    } else if (axes == 2) {
+      const Result<Axis2Angle<double>> a = inv2->invert(s.ax, s.az);
+      if (!a.ok()) throw ToolError(kExitInternal, "2-axis inversion failed");
+      writer.row({s.t, a->gx, a->gz, a->phi / kDeg});
+    } else {
+      const Result<Vector3<double>> g = correct_axis3(c3, Vector3<double>(s.ax, s.ay, s.az));
+      if (!g.ok()) throw ToolError(kExitInternal, "3-axis correction failed");
+      const auto sph = spherical_from_gravity(*g);
+      const auto rp = roll_pitch_from_gravity(*g);
+      // A zero vector has no direction: angles 0, counted in a warning.
+      if (!sph.ok() || !rp.ok()) ++undefined;
+      row[0] = s.t;
+      row[1] = (*g)(0);
+      row[2] = (*g)(1);
+      row[3] = (*g)(2);
+      row[4] = rp.ok() ? rp->roll / kDeg : 0.0;
+      row[5] = rp.ok() ? rp->pitch / kDeg : 0.0;
+      row[6] = sph.ok() ? sph->theta / kDeg : 0.0;
+      row[7] = sph.ok() ? sph->phi / kDeg : 0.0;
+      writer.row(row, 8);
+    }
+  }
+  out.commit();
+  if (clamped > 0)
+    std::cerr << "warning: " << clamped << " readings beyond +-1 g were clamped (alpha 0 or 180)\n";
+  if (undefined > 0)
+    std::cerr << "warning: " << undefined
+              << " readings calibrate to a zero vector: their angles are undefined, written as 0\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+Subcommand register_apply(CLI::App& parent) {
+  auto o = std::make_shared<ApplyOptions>();
+  CLI::App* app = parent.add_subcommand(
+      "apply",
+      "Apply a calibration to a recording: calibrated readings in g and angles from gravity "
+      "(3-axis: roll, pitch, theta, phi; 2-axis: phi; 1-axis: alpha), one row per input row.\n"
+      "With --blob: convert a calibration JSON to the firmware blob (--cal CAL.json --blob "
+      "OUT.bin) or back (--blob IN.bin --out CAL.json).");
+  app->add_option("--cal", o->cal, "calibration JSON");
+  app->add_option("--input", o->input, "recording CSV ('-' for stdin)");
+  app->add_option("--out", o->out, "output CSV, or the JSON when converting a blob ('-': stdout)");
+  app->add_option("--blob", o->blob, "firmware blob to write (with --cal) or read (without)");
+  return {app, [o] { return run_apply(*o); }};
+}
+
+}  // namespace accelcal::tool
