@@ -9,8 +9,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "accelcal/io/calibration_json.hpp"
 #include "accelcal/io/recording.hpp"
@@ -259,6 +262,43 @@ TEST_F(Cli, BlobRoundTripAndCorruptBlobRefused) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("bad.bin"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(path("bad.json")));
+}
+
+// fit-transient on the study's one-axis swing f1 = -0.22·e^(-0.2t)·sin(1.2t)
+// around X_static = 0.93083 (its X1), with 2 mg noise: the contract's keys,
+// amplitude > 0 (so phase = π for the study's negative amplitude).
+TEST_F(Cli, FitTransientRecoversTheStudysSwing) {
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::string csv = "t,ax\n";
+  for (int i = 0; i < 3000; ++i) {
+    const double t = 0.01 * i;
+    const double f1 = -0.22 * std::exp(-0.2 * t) * std::sin(1.2 * t);
+    csv += std::to_string(t) + "," + std::to_string(0.93083 - f1 + noise(rng)) + "\n";
+  }
+  write("swing.csv", csv);
+  Outcome r = run("fit-transient --input swing.csv --out fit.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(path("fit.json")));
+  for (const char* key : {"amplitude", "damping", "omega", "phase", "offset"}) {
+    ASSERT_TRUE(j.contains(key)) << key;
+    ASSERT_TRUE(j.contains(std::string(key) + "_sigma")) << key;
+  }
+  ASSERT_TRUE(j.contains("residual_rms"));
+  EXPECT_NEAR(j["amplitude"].get<double>(), 0.22, 0.02 * 0.22);
+  EXPECT_NEAR(j["damping"].get<double>(), 0.2, 0.02 * 0.2);
+  EXPECT_NEAR(j["omega"].get<double>(), 1.2, 0.02 * 1.2);
+  EXPECT_NEAR(std::abs(j["phase"].get<double>()), 3.14159265358979, 0.05);
+  EXPECT_LE(j["phase"].get<double>(), 3.14159265358979);
+  EXPECT_GT(j["phase"].get<double>(), -3.14159265358979);
+  EXPECT_LT(std::abs(j["offset"].get<double>() - 0.93083), 3.0 * j["offset_sigma"].get<double>());
+
+  // A still segment has no swing: exit 3, and no output.
+  r = run("fit-transient --input swing.csv --from 29 --to 29.99 --out still.json");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_FALSE(fs::exists(path("still.json")));
+  r = run("fit-transient --input swing.csv --from 5 --to 1 --out x.json");
+  EXPECT_EQ(r.code, 2);
 }
 
 TEST_F(Cli, SimulateIsReproducibleAndFollowsTheRecordingFormat) {

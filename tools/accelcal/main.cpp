@@ -12,9 +12,10 @@ namespace accelcal::tool {
 Subcommand register_simulate(CLI::App& parent);
 Subcommand register_calibrate(CLI::App& parent);
 Subcommand register_apply(CLI::App& parent);
+Subcommand register_fit_transient(CLI::App& parent);
 
 std::vector<Registrar> subcommands() {
-  return {register_simulate, register_calibrate, register_apply};
+  return {register_simulate, register_calibrate, register_apply, register_fit_transient};
 }
 
 }  // namespace accelcal::tool

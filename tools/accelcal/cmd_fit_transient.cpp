@@ -1,0 +1,137 @@
+// accelcal fit-transient: the damped-oscillation fit (the study's Model 2)
+// of one segment of a recording, to the contract's fit-transient JSON.
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "accelcal/calibration/transient_fit.hpp"
+#include "accelcal/io/output.hpp"
+#include "accelcal/io/recording.hpp"
+#include "command.hpp"
+
+namespace accelcal::tool {
+namespace {
+
+struct FitOptions {
+  std::string input;
+  std::string out;
+  double from = -std::numeric_limits<double>::infinity();
+  double to = std::numeric_limits<double>::infinity();
+  std::string axis = "auto";
+};
+
+int run_fit(const FitOptions& o) {
+  if (o.from >= o.to) throw ToolError(kExitBadInput, "--from must be before --to");
+  const io::Recording rec = io::read_recording(o.input);
+  for (const std::string& w : rec.warnings) std::cerr << "warning: " << w << "\n";
+
+  // The axes of the recording, by name, as the fit's columns.
+  std::vector<std::pair<std::string, const std::vector<double>*>> axes = {{"ax", &rec.ax}};
+  if (rec.axes() == 3) axes.push_back({"ay", &rec.ay});
+  if (rec.axes() >= 2) axes.push_back({"az", &rec.az});
+  if (o.axis != "auto") {
+    bool found = false;
+    for (const auto& a : axes) found = found || a.first == o.axis;
+    if (!found)
+      throw ToolError(kExitBadInput, "--axis " + o.axis + ": the recording has no such axis");
+  }
+
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < rec.size(); ++i)
+    if (rec.t[i] >= o.from && rec.t[i] <= o.to) rows.push_back(i);
+  if (rows.size() < 10)
+    throw ToolError(kExitBadInput, rec.source + ": " + std::to_string(rows.size()) +
+                                       " samples in the segment; the fit needs at least 10");
+  Eigen::VectorXd t(static_cast<Eigen::Index>(rows.size()));
+  Eigen::MatrixXd x(t.size(), static_cast<Eigen::Index>(axes.size()));
+  for (Eigen::Index r = 0; r < t.size(); ++r) {
+    const std::size_t i = rows[static_cast<std::size_t>(r)];
+    t(r) = rec.t[i];
+    for (std::size_t k = 0; k < axes.size(); ++k)
+      x(r, static_cast<Eigen::Index>(k)) = (*axes[k].second)[i];
+  }
+
+  const Result<calibration::TransientFit> fit = calibration::fit_transient(t, x);
+  if (!fit.ok()) {
+    throw ToolError(kExitUndetermined,
+                    rec.source + ": the transient fit failed (" + fit.status().message() +
+                        "); try a segment that starts at the release and holds several swings");
+  }
+  // The reported axis: the one asked for, or the largest swing.
+  std::size_t pick = 0;
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    if (o.axis == axes[k].first) pick = k;
+    if (o.axis == "auto" && fit->axes[k].amplitude > fit->axes[pick].amplitude) pick = k;
+  }
+  if (!fit->oscillation()) {
+    const auto& a = fit->axes[pick];
+    throw ToolError(kExitUndetermined, rec.source + ": no damped oscillation in the segment; " +
+                                           axes[pick].first + " holds still at " +
+                                           std::to_string(a.offset) + " +- " +
+                                           std::to_string(a.offset_sigma) + " (robust mean)");
+  }
+
+  const calibration::TransientAxisFit& a = fit->axes[pick];
+  nlohmann::ordered_json j = {
+      {"amplitude", a.amplitude},
+      {"amplitude_sigma", a.amplitude_sigma},
+      {"damping", fit->damping},
+      {"damping_sigma", fit->damping_sigma},
+      {"omega", fit->omega},
+      {"omega_sigma", fit->omega_sigma},
+      {"phase", a.phase},
+      {"phase_sigma", a.phase_sigma},
+      {"offset", a.offset},
+      {"offset_sigma", a.offset_sigma},
+      {"residual_rms", a.residual_rms},
+      {"axis", axes[pick].first},
+      {"t0", fit->t0},
+      {"samples", fit->samples},
+      {"model",
+       "x(tau) = offset - amplitude*exp(-damping*tau)*sin(omega*tau + phase), tau = t - t0"}};
+  nlohmann::ordered_json per_axis = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    const auto& f = fit->axes[k];
+    per_axis.push_back({{"axis", axes[k].first},
+                        {"amplitude", f.amplitude},
+                        {"amplitude_sigma", f.amplitude_sigma},
+                        {"phase", f.phase},
+                        {"phase_sigma", f.phase_sigma},
+                        {"offset", f.offset},
+                        {"offset_sigma", f.offset_sigma},
+                        {"residual_rms", f.residual_rms}});
+  }
+  j["axes"] = per_axis;
+  io::write_file_atomically(o.out, j.dump(2) + "\n");
+  std::cerr << "fit-transient: " << axes[pick].first << ": amplitude " << a.amplitude << " +- "
+            << a.amplitude_sigma << ", damping " << fit->damping << " +- " << fit->damping_sigma
+            << " 1/s, omega " << fit->omega << " +- " << fit->omega_sigma << " rad/s, offset "
+            << a.offset << " +- " << a.offset_sigma << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+Subcommand register_fit_transient(CLI::App& parent) {
+  auto o = std::make_shared<FitOptions>();
+  CLI::App* app = parent.add_subcommand(
+      "fit-transient",
+      "Fit the damped swing after a placement (the study's Model 2): x = offset - "
+      "amplitude*exp(-damping*tau)*sin(omega*tau + phase), all axes sharing damping and omega.");
+  app->add_option("--input", o->input, "recording CSV ('-' for stdin)")->required();
+  app->add_option("--out", o->out, "fit JSON to write ('-' for stdout)")->required();
+  app->add_option("--from", o->from, "start of the segment, seconds (default: the first sample)");
+  app->add_option("--to", o->to, "end of the segment, seconds (default: the last sample)");
+  app->add_option("--axis", o->axis,
+                  "axis reported at the top level (ax, ay, az); auto: the largest swing; every "
+                  "axis is in \"axes\"")
+      ->capture_default_str();
+  return {app, [o] { return run_fit(*o); }};
+}
+
+}  // namespace accelcal::tool
