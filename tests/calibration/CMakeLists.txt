@@ -7,6 +7,9 @@ find_package(Ceres 2.1 REQUIRED)
 accelcal_add_test(test_transient_fit SOURCES test_transient_fit.cpp test_segmentation.cpp
                   LIBS accelcal::calibration Ceres::ceres)
 
+# Issue 5: the fixture-free (gravity-norm) 3-axis calibrator.
+accelcal_add_test(test_gravity_norm SOURCES test_gravity_norm.cpp LIBS accelcal::calibration)
+
 # Issue 4 item 6: the fit-versus-wait figure (a program, not a test).
 add_executable(transient_figure transient_figure.cpp)
 target_link_libraries(transient_figure PRIVATE accelcal::calibration)

@@ -1,0 +1,790 @@
+#include "accelcal/calibration/gravity_norm.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/jet.h>
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <random>
+#include <utility>
+
+namespace accelcal::calibration {
+
+const std::array<const char*, kGravityNormParams> kGravityNormParamNames = {
+    "bias_x", "bias_y", "bias_z", "scale_x", "scale_y", "scale_z", "skew_xy", "skew_xz", "skew_yz"};
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kP = 9;
+using Vec9 = Eigen::Matrix<double, 9, 1>;
+using Mat9 = Eigen::Matrix<double, 9, 9>;
+using Row9 = Eigen::Matrix<double, 1, 9>;
+
+// Everything inside works in units of gravity (readings / g), so the 9
+// parameters are all O(1) whatever the readings' unit. c holds the upper
+// triangle of C row by row: C00, C01, C02, C11, C12, C22.
+struct Params {
+  double b[3] = {0.0, 0.0, 0.0};
+  double c[6] = {1.0, 0.0, 0.0, 1.0, 0.0, 1.0};
+
+  Eigen::Matrix3d C() const {
+    Eigen::Matrix3d m;
+    m << c[0], c[1], c[2], 0.0, c[3], c[4], 0.0, 0.0, c[5];
+    return m;
+  }
+  Eigen::Vector3d bias() const { return {b[0], b[1], b[2]}; }
+};
+
+// Indices (row, column) of the six entries of c.
+constexpr int kCRow[6] = {0, 0, 0, 1, 1, 2};
+constexpr int kCCol[6] = {0, 1, 2, 1, 2, 2};
+
+double pose_error(const Params& p, const Eigen::Vector3d& r) {
+  return (p.C() * (r - p.bias())).norm() - 1.0;
+}
+
+// The pose's σ along the residual: the gradient of ‖C(r − b)‖ with respect to
+// r is Cᵀn (n the calibrated direction), and the axes' noises are independent.
+double radial_sigma(const Params& p, const PoseObservation& o, double floor) {
+  const Eigen::Matrix3d c = p.C();
+  const Eigen::Vector3d v = c * (o.mean - p.bias());
+  const double vn = v.norm();
+  if (!(vn > 0.0)) return std::max(floor, o.mean_sigma.norm());
+  const Eigen::Vector3d g = c.transpose() * (v / vn);
+  return std::max(floor, g.cwiseProduct(o.mean_sigma).norm());
+}
+
+// d(‖C(r − b)‖ − 1)/d(b, c), analytic.
+Row9 jacobian_row(const Params& p, const Eigen::Vector3d& r) {
+  const Eigen::Matrix3d c = p.C();
+  const Eigen::Vector3d d = r - p.bias();
+  const Eigen::Vector3d v = c * d;
+  const Eigen::Vector3d n = v / v.norm();
+  Row9 j;
+  j.head<3>() = -(c.transpose() * n).transpose();
+  for (int k = 0; k < 6; ++k) j[3 + k] = n[kCRow[k]] * d[kCCol[k]];
+  return j;
+}
+
+// Residual of one pose for Ceres: (‖C(r − b)‖ − 1) / σ.
+struct NormResidual {
+  NormResidual(const Eigen::Vector3d& r, double sigma) : r_(r), inv_sigma_(1.0 / sigma) {}
+
+  template <typename T>
+  bool operator()(const T* b, const T* c, T* residual) const {
+    const T d0 = T(r_[0]) - b[0];
+    const T d1 = T(r_[1]) - b[1];
+    const T d2 = T(r_[2]) - b[2];
+    const T v0 = c[0] * d0 + c[1] * d1 + c[2] * d2;
+    const T v1 = c[3] * d1 + c[4] * d2;
+    const T v2 = c[5] * d2;
+    using std::sqrt;
+    residual[0] = (sqrt(v0 * v0 + v1 * v1 + v2 * v2) - T(1.0)) * T(inv_sigma_);
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d r_;
+  double inv_sigma_;
+};
+
+// The rotation-invariant parameters (bias, scale, skew) from (b, c). M = C⁻¹
+// is upper triangular too; its rows are scale_i · e_i.
+template <typename T>
+void derived(const T* b, const T* c, T* out) {
+  using std::asin;
+  using std::sqrt;
+  const T m00 = T(1.0) / c[0], m11 = T(1.0) / c[3], m22 = T(1.0) / c[5];
+  const T m01 = -c[1] / (c[0] * c[3]);
+  const T m12 = -c[4] / (c[3] * c[5]);
+  const T m02 = (c[1] * c[4] - c[2] * c[3]) / (c[0] * c[3] * c[5]);
+  const T s0 = sqrt(m00 * m00 + m01 * m01 + m02 * m02);
+  const T s1 = sqrt(m11 * m11 + m12 * m12);
+  const T s2 = m22 < T(0.0) ? -m22 : m22;
+  out[0] = b[0];
+  out[1] = b[1];
+  out[2] = b[2];
+  out[3] = s0;
+  out[4] = s1;
+  out[5] = s2;
+  out[6] = asin((m01 * m11 + m02 * m12) / (s0 * s1));  // rows 0·1
+  out[7] = asin(m02 * m22 / (s0 * s2));                // rows 0·2
+  out[8] = asin(m12 * m22 / (s1 * s2));                // rows 1·2
+}
+
+// Derived values and their Jacobian G = d(derived)/d(b, c), by forward-mode
+// automatic differentiation.
+void derived_with_jacobian(const Params& p, Vec9* value, Mat9* g) {
+  using J = ceres::Jet<double, kP>;
+  J b[3], c[6], out[kP];
+  for (int i = 0; i < 3; ++i) b[i] = J(p.b[i], i);
+  for (int i = 0; i < 6; ++i) c[i] = J(p.c[i], 3 + i);
+  derived(b, c, out);
+  for (int i = 0; i < kP; ++i) {
+    (*value)[i] = out[i].a;
+    g->row(i) = out[i].v.transpose();
+  }
+}
+
+// --- Starting values -----------------------------------------------------------
+
+// From an ellipsoid (x − centre)ᵀ A (x − centre) = 1 to (b, c): C = chol_U(A),
+// so that ‖C(x − b)‖ = 1 on it.
+bool params_from_ellipsoid(const Eigen::Vector3d& centre, const Eigen::Matrix3d& a, Params* p) {
+  const Eigen::LLT<Eigen::Matrix3d> llt(a);
+  if (llt.info() != Eigen::Success) return false;
+  const Eigen::Matrix3d u = llt.matrixU();
+  if (!u.allFinite() || !centre.allFinite()) return false;
+  for (int k = 0; k < 6; ++k) p->c[k] = u(kCRow[k], kCCol[k]);
+  for (int i = 0; i < 3; ++i) p->b[i] = centre[i];
+  // A start far from a unit-ish ellipsoid is a fit to noise, not an answer.
+  for (int i = 0; i < 3; ++i) {
+    if (!(u(i, i) > 0.05 && u(i, i) < 20.0) || !(std::abs(centre[i]) < 10.0)) return false;
+  }
+  return true;
+}
+
+// General quadric xᵀQx + 2pᵀx + k = 0 by total least squares on its ten
+// coefficients (the smallest right singular vector of the weighted design
+// matrix), then centre = −Q⁻¹p and A = Q / (centreᵀQ centre − k). Needs ≥ 9
+// poses that determine a unique quadric and an ellipsoid as the answer.
+bool ellipsoid_start(const std::vector<Eigen::Vector3d>& r, const std::vector<double>& w,
+                     Params* p) {
+  const auto n = static_cast<Eigen::Index>(r.size());
+  if (n < 9) return false;
+  Eigen::MatrixXd d(n, 10);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d& x = r[static_cast<std::size_t>(i)];
+    d.row(i) << x[0] * x[0], x[1] * x[1], x[2] * x[2], 2.0 * x[0] * x[1], 2.0 * x[0] * x[2],
+        2.0 * x[1] * x[2], 2.0 * x[0], 2.0 * x[1], 2.0 * x[2], 1.0;
+    d.row(i) *= w[static_cast<std::size_t>(i)];
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(d, Eigen::ComputeFullV);
+  const Eigen::VectorXd& s = svd.singularValues();
+  // A second (near-)null direction: the quadric is not unique (one circle).
+  const double s_second = n >= 10 ? s[8] : s[s.size() - 1];
+  if (!(s[0] > 0.0) || !(s_second > 1e-9 * s[0])) return false;
+  const Eigen::Matrix<double, 10, 1> q = svd.matrixV().col(9);
+  Eigen::Matrix3d qm;
+  qm << q[0], q[3], q[4], q[3], q[1], q[5], q[4], q[5], q[2];
+  const Eigen::Vector3d lin(q[6], q[7], q[8]);
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(qm);
+  if (!lu.isInvertible()) return false;
+  const Eigen::Vector3d centre = -lu.solve(lin);
+  const double k = centre.dot(qm * centre) - q[9];
+  if (!(std::abs(k) > 0.0)) return false;
+  const Eigen::Matrix3d a = qm / k;  // the sign of q cancels
+  return params_from_ellipsoid(centre, 0.5 * (a + a.transpose()), p);
+}
+
+// Sphere ‖x − centre‖ = ρ by linear least squares (4 unknowns): the fallback
+// start when the quadric is not determined (a diagnosis still needs a point).
+Params fallback_start(const std::vector<Eigen::Vector3d>& r) {
+  Params p;
+  double rho = 0.0;
+  for (const auto& x : r) rho += x.norm();
+  rho = r.empty() ? 1.0 : rho / static_cast<double>(r.size());
+  if (r.size() >= 4) {
+    const auto n = static_cast<Eigen::Index>(r.size());
+    Eigen::MatrixXd a(n, 4);
+    Eigen::VectorXd y(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector3d& x = r[static_cast<std::size_t>(i)];
+      a.row(i) << 2.0 * x[0], 2.0 * x[1], 2.0 * x[2], 1.0;
+      y[i] = x.squaredNorm();
+    }
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const Eigen::VectorXd& s = svd.singularValues();
+    if (s[0] > 0.0 && s[3] > 1e-3 * s[0]) {
+      const Eigen::Vector4d sol = svd.solve(y);
+      const Eigen::Vector3d centre = sol.head<3>();
+      const double r2 = sol[3] + centre.squaredNorm();
+      if (r2 > 0.0 && centre.norm() < 0.5 * std::sqrt(r2)) {
+        for (int i = 0; i < 3; ++i) p.b[i] = centre[i];
+        rho = std::sqrt(r2);
+      }
+    }
+  }
+  if (!(rho > 0.0) || !std::isfinite(rho)) rho = 1.0;
+  p.c[0] = p.c[3] = p.c[5] = 1.0 / rho;
+  return p;
+}
+
+// --- Observability ---------------------------------------------------------------
+
+// Covariance of (b, c) per unit residual noise, from the information matrix of
+// the unweighted residuals; null directions get a huge but finite variance.
+Mat9 geometric_covariance(const Mat9& info) {
+  const Eigen::SelfAdjointEigenSolver<Mat9> es(info);
+  const Vec9 lam = es.eigenvalues();
+  const double floor = std::max(lam[kP - 1], 1e-300) * 1e-14;
+  Vec9 inv;
+  for (int i = 0; i < kP; ++i) inv[i] = 1.0 / std::max(lam[i], floor);
+  return es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+}
+
+// σ of each derived parameter per unit pose noise, × √poses, made relative
+// (bias / mean scale, scale / scale, skew in rad).
+Vec9 dilution_of(const Params& p, const Mat9& info, double poses) {
+  Vec9 value;
+  Mat9 g;
+  derived_with_jacobian(p, &value, &g);
+  const Mat9 cov = g * geometric_covariance(info) * g.transpose();
+  const double mean_scale = (value[3] + value[4] + value[5]) / 3.0;
+  Vec9 d;
+  for (int i = 0; i < kP; ++i) {
+    double ref = 1.0;
+    if (i < 3) ref = mean_scale;
+    if (i >= 3 && i < 6) ref = value[i];
+    d[i] = std::sqrt(std::max(0.0, cov(i, i)) * poses) / ref;
+  }
+  return d;
+}
+
+Mat9 information(const Params& p, const std::vector<Eigen::Vector3d>& r) {
+  Mat9 info = Mat9::Zero();
+  for (const auto& x : r) {
+    const Row9 j = jacobian_row(p, x);
+    info.noalias() += j.transpose() * j;
+  }
+  return info;
+}
+
+struct Candidate {
+  Eigen::Vector3d u;
+  std::string name;
+};
+
+// The 26 orientations of a cube's faces, edges and corners, in the calibrated
+// frame (gravity reaction u: "+z up" reads (0, 0, +1) g).
+const std::vector<Candidate>& candidates() {
+  static const std::vector<Candidate> list = [] {
+    std::vector<Candidate> out;
+    const char* axes[3] = {"x", "y", "z"};
+    for (int sx = -1; sx <= 1; ++sx) {
+      for (int sy = -1; sy <= 1; ++sy) {
+        for (int sz = -1; sz <= 1; ++sz) {
+          const int s[3] = {sx, sy, sz};
+          if (sx == 0 && sy == 0 && sz == 0) continue;
+          Candidate c;
+          c.u = Eigen::Vector3d(sx, sy, sz).normalized();
+          for (int k = 0; k < 3; ++k) {
+            if (s[k] != 0) c.name += std::string(s[k] > 0 ? "+" : "-") + axes[k];
+          }
+          c.name += " up";
+          out.push_back(std::move(c));
+        }
+      }
+    }
+    return out;
+  }();
+  return list;
+}
+
+// Greedy A-optimal choice over the candidates: the orientation whose pose
+// most reduces Σ dilution², then the next given that one, up to `count`.
+// Scored with a ridge-regularised LDLT (a null direction costs ~10¹⁴), which is
+// ten times cheaper than the eigen decomposition and ranks the same.
+std::vector<std::string> suggest(const Params& p, Mat9 info, std::size_t count) {
+  const Eigen::Matrix3d m = p.C().inverse();
+  const Eigen::Vector3d b = p.bias();
+  Vec9 value;
+  Mat9 g;
+  derived_with_jacobian(p, &value, &g);
+  const double mean_scale = (value[3] + value[4] + value[5]) / 3.0;
+  Vec9 w;
+  for (int i = 0; i < kP; ++i) w[i] = 1.0 / (i < 3 ? mean_scale : (i < 6 ? value[i] : 1.0));
+  const Mat9 h = w.asDiagonal() * g;  // derived, made relative
+  std::vector<std::string> out;
+  std::vector<bool> used(candidates().size(), false);
+  for (std::size_t round = 0; round < count; ++round) {
+    double best = std::numeric_limits<double>::infinity();
+    std::size_t best_i = candidates().size();
+    Row9 best_j;
+    for (std::size_t i = 0; i < candidates().size(); ++i) {
+      if (used[i]) continue;
+      const Row9 j = jacobian_row(p, m * candidates()[i].u + b);
+      Mat9 a = info + j.transpose() * j;
+      a.diagonal().array() += 1e-14 * std::max(a.trace(), 1e-300);
+      const Eigen::LDLT<Mat9> ldlt(a);
+      const double score = (h * ldlt.solve(h.transpose())).trace();
+      if (score < best) {
+        best = score;
+        best_i = i;
+        best_j = j;
+      }
+    }
+    if (best_i == candidates().size()) break;
+    used[best_i] = true;
+    info += best_j.transpose() * best_j;
+    out.push_back(candidates()[best_i].name);
+  }
+  return out;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i > 0) s += ", ";
+    s += v[i];
+  }
+  return s;
+}
+
+// Fills the diagnostics at p from the poses r; true when every parameter is
+// determined (dilution ≤ max_dilution and ≥ 9 poses). Orientations to add are
+// suggested on a refusal, and on success when asked.
+bool diagnose(const Params& p, const std::vector<Eigen::Vector3d>& r, double max_dilution,
+              bool with_suggestions, GravityNormDiagnostics* diag) {
+  const Mat9 info = information(p, r);
+  const auto poses = static_cast<double>(r.size());
+  diag->dilution = dilution_of(p, info, std::max(poses, 1.0));
+  std::vector<int> order(kP);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return diag->dilution[a] > diag->dilution[b]; });
+  diag->worst_determined.clear();
+  // Name the parameters that carry the weak direction(s), not every one a
+  // near-null direction leaks into.
+  const double cut = std::max(max_dilution, 0.01 * diag->dilution.maxCoeff());
+  for (int i : order) {
+    if (diag->dilution[i] > cut) {
+      diag->worst_determined.push_back(kGravityNormParamNames[static_cast<std::size_t>(i)]);
+    }
+  }
+  const bool determined = diag->worst_determined.empty() && r.size() >= kGravityNormParams;
+  if (diag->worst_determined.empty()) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      diag->worst_determined.push_back(kGravityNormParamNames[static_cast<std::size_t>(order[k])]);
+    }
+  }
+  diag->message.clear();
+  diag->suggested_orientations.clear();
+  if (determined) {
+    if (with_suggestions) diag->suggested_orientations = suggest(p, info, 3);
+    return true;
+  }
+  diag->suggested_orientations = suggest(p, info, 3);
+
+  // Name the layout when it is one of the classic failures.
+  const Eigen::Matrix3d c = p.C();
+  std::vector<Eigen::Vector3d> u;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const auto& x : r) {
+    u.push_back((c * (x - p.bias())).normalized());
+    sum += u.back();
+  }
+  std::string layout;
+  if (r.size() < kGravityNormParams) {
+    layout = std::to_string(r.size()) +
+             " poses: at least 9 are needed for the 9 parameters, 12 or more recommended";
+  } else {
+    const Eigen::Vector3d mean = sum / poses;
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    double max_angle = 0.0;
+    for (const auto& v : u) {
+      scatter += (v - mean) * (v - mean).transpose();
+      if (sum.norm() > 0.0) {
+        max_angle = std::max(max_angle, std::acos(std::clamp(v.dot(sum.normalized()), -1.0, 1.0)));
+      }
+    }
+    const Eigen::Vector3d ev =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvalues();
+    char buf[96];
+    // A circle (great or small) is planar: the scatter has no third dimension.
+    if (ev[0] < 1e-4 * ev[2]) {
+      layout = "the poses lie on one circle (rotations about one axis)";
+    } else if (max_angle < kPi / 3.0) {
+      std::snprintf(buf, sizeof buf, "the poses are bunched within %.0f deg of one direction",
+                    max_angle * 180.0 / kPi);
+      layout = buf;
+    } else {
+      layout = "the poses do not determine every parameter";
+    }
+  }
+  diag->message = "gravity-norm: " + layout + "; undetermined: " + join(diag->worst_determined) +
+                  "; add poses with " + join(diag->suggested_orientations);
+  return false;
+}
+
+// --- Ceres -----------------------------------------------------------------------
+
+enum class Loss { kNone, kHuber, kCauchy };
+
+// Not movable: the Problem points into `p`.
+struct Fit {
+  Fit() = default;
+  Fit(const Fit&) = delete;
+  Fit& operator=(const Fit&) = delete;
+  Params p;
+  std::unique_ptr<ceres::LossFunction> loss;
+  std::unique_ptr<ceres::Problem> problem;
+  bool converged = false;
+};
+
+std::unique_ptr<Fit> solve(const Params& start, const std::vector<Eigen::Vector3d>& r,
+                           const std::vector<double>& sigma, Loss loss, double loss_scale,
+                           int max_iterations) {
+  auto fit = std::make_unique<Fit>();
+  fit->p = start;
+  if (loss == Loss::kHuber) fit->loss = std::make_unique<ceres::HuberLoss>(loss_scale);
+  if (loss == Loss::kCauchy) fit->loss = std::make_unique<ceres::CauchyLoss>(loss_scale);
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  fit->problem = std::make_unique<ceres::Problem>(po);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    fit->problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<NormResidual, 1, 3, 6>(new NormResidual(r[i], sigma[i])),
+        fit->loss.get(), fit->p.b, fit->p.c);
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = max_iterations;
+  so.function_tolerance = 1e-14;
+  so.gradient_tolerance = 1e-14;
+  so.parameter_tolerance = 1e-14;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, fit->problem.get(), &summary);
+  fit->converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
+  return fit;
+}
+
+// A row of C and minus that row give the same norm; the convention keeps the
+// diagonal positive.
+void make_diagonal_positive(Params* p) {
+  const int first[3] = {0, 3, 5};
+  const int len[3] = {3, 2, 1};
+  for (int row = 0; row < 3; ++row) {
+    if (p->c[first[row]] < 0.0) {
+      for (int k = 0; k < len[row]; ++k) p->c[first[row] + k] = -p->c[first[row] + k];
+    }
+  }
+}
+
+double median_abs(std::vector<double> v) {
+  for (double& x : v) x = std::abs(x);
+  const std::size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  return v[mid];
+}
+
+// Wilson–Hilferty approximation of the 99 % quantile of χ²(dof).
+double chi2_quantile_99(double dof) {
+  const double z = 2.326347874;
+  const double a = 2.0 / (9.0 * dof);
+  const double t = 1.0 - a + z * std::sqrt(a);
+  return dof * t * t * t;
+}
+
+// Median over the poses of |residual| / σ at p.
+double median_abs_residual(const Params& p, const std::vector<PoseObservation>& obs, double floor) {
+  std::vector<double> z(obs.size());
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    z[i] = pose_error(p, obs[i].mean) / radial_sigma(p, obs[i], floor);
+  }
+  return median_abs(std::move(z));
+}
+
+constexpr std::size_t kLmedsMinPoses = 12;
+
+// Least median of squares over algebraic fits to random 10-pose subsets (a
+// fixed seed: the result is reproducible). With up to ~25 % moved poses, some
+// of the 200 subsets are clean with near certainty, and the median ignores
+// the moved poses when scoring.
+bool lmeds_start(const std::vector<PoseObservation>& obs, const std::vector<Eigen::Vector3d>& r,
+                 const std::vector<double>& w, double floor, Params* best) {
+  constexpr std::size_t kSubset = 10;
+  constexpr int kTrials = 200;
+  const std::size_t n = r.size();
+  if (n < kLmedsMinPoses) return false;
+  std::mt19937 gen(0x5eed);
+  std::vector<std::size_t> idx(n);
+  std::iota(idx.begin(), idx.end(), std::size_t{0});
+  std::vector<Eigen::Vector3d> rs(kSubset);
+  std::vector<double> ws(kSubset);
+  double best_score = std::numeric_limits<double>::infinity();
+  for (int trial = 0; trial < kTrials; ++trial) {
+    for (std::size_t k = 0; k < kSubset; ++k) {
+      std::uniform_int_distribution<std::size_t> pick(k, n - 1);
+      std::swap(idx[k], idx[pick(gen)]);
+      rs[k] = r[idx[k]];
+      ws[k] = w[idx[k]];
+    }
+    Params p;
+    if (!ellipsoid_start(rs, ws, &p)) continue;
+    const double score = median_abs_residual(p, obs, floor);
+    if (score < best_score) {
+      best_score = score;
+      *best = p;
+    }
+  }
+  return std::isfinite(best_score);
+}
+
+}  // namespace
+
+Axis3Params<double> GravityNormResult::params() const {
+  Axis3Params<double> p;
+  p.M = correction.inverse();
+  p.b = bias;
+  return p;
+}
+
+Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservation>& poses,
+                                                 const GravityNormOptions& options,
+                                                 GravityNormDiagnostics* diagnostics) {
+  const double g = options.gravity;
+  if (!(g > 0.0) || !std::isfinite(g)) {
+    return Status(StatusCode::kInvalidArgument, "gravity-norm: gravity must be finite and > 0");
+  }
+  if (!(options.outlier_k > 0.0) || !(options.cauchy_scale > 0.0) || !(options.huber_k > 0.0) ||
+      !(options.max_dilution > 0.0) || !(options.min_sigma > 0.0) ||
+      !(options.max_iterations > 0)) {
+    return Status(StatusCode::kInvalidArgument, "gravity-norm: options out of domain");
+  }
+  for (const PoseObservation& o : poses) {
+    if (!o.mean.allFinite()) {
+      return Status(StatusCode::kInvalidArgument, "gravity-norm: non-finite pose mean");
+    }
+    if (!o.mean_sigma.allFinite() || (o.mean_sigma.array() < 0.0).any()) {
+      return Status(StatusCode::kInvalidArgument, "gravity-norm: negative or non-finite sigma");
+    }
+  }
+  if (poses.empty()) return Status(StatusCode::kRankDeficient, "gravity-norm: no poses");
+
+  // Normalise to units of gravity.
+  std::vector<PoseObservation> obs(poses);
+  for (PoseObservation& o : obs) {
+    o.mean /= g;
+    o.mean_sigma /= g;
+  }
+  const std::size_t n = obs.size();
+  std::vector<Eigen::Vector3d> r(n);
+  for (std::size_t i = 0; i < n; ++i) r[i] = obs[i].mean;
+
+  GravityNormDiagnostics diag;
+  const auto fail = [&](Status st) -> Result<GravityNormResult> {
+    if (diagnostics != nullptr) *diagnostics = diag;
+    return st;
+  };
+
+  // 1. Start: the algebraic ellipsoid, weighted by the poses' rough σ.
+  Params start;
+  {
+    std::vector<double> w(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      w[i] = 1.0 / std::max(options.min_sigma, obs[i].mean_sigma.norm() / std::sqrt(3.0));
+    }
+    const double wmax = *std::max_element(w.begin(), w.end());
+    for (double& x : w) x /= wmax;
+    if (!ellipsoid_start(r, w, &start)) {
+      start = fallback_start(r);
+    } else if (n >= kLmedsMinPoses) {
+      // A pose that moved drags the algebraic fit; when the start leaves a
+      // pose far off, a least-median start from subsets is tried as well.
+      const double med = median_abs_residual(start, obs, options.min_sigma);
+      double worst = 0.0;
+      for (const auto& o : obs) {
+        worst = std::max(
+            worst, std::abs(pose_error(start, o.mean)) / radial_sigma(start, o, options.min_sigma));
+      }
+      Params alt;
+      // (A median well above the ~0.7 of Gaussian residuals means the start
+      // itself is dragged.)
+      if ((med > 2.0 || worst > options.outlier_k * std::max(1.0, 1.4826 * med)) &&
+          lmeds_start(obs, r, w, options.min_sigma, &alt) &&
+          median_abs_residual(alt, obs, options.min_sigma) < med) {
+        start = alt;
+      }
+    }
+  }
+  if (!diagnose(start, r, options.max_dilution, false, &diag)) {
+    if (n < kGravityNormParams) {
+      return fail(Status(StatusCode::kRankDeficient,
+                         "gravity-norm: fewer than 9 poses (9 needed, 12 or more recommended)"));
+    }
+    return fail(Status(StatusCode::kRankDeficient,
+                       "gravity-norm: the poses leave parameters undetermined"));
+  }
+
+  // 2. Robust solve on all poses: Huber (convex) from the algebraic start,
+  // then Cauchy (which all but ignores a pose far off); drop the poses that
+  // stay far off and repeat.
+  const auto sigmas = [&](const Params& p, const std::vector<std::size_t>& idx) {
+    std::vector<double> s(idx.size());
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      s[k] = radial_sigma(p, obs[idx[k]], options.min_sigma);
+    }
+    return s;
+  };
+  const auto subset = [&](const std::vector<std::size_t>& idx) {
+    std::vector<Eigen::Vector3d> out(idx.size());
+    for (std::size_t k = 0; k < idx.size(); ++k) out[k] = r[idx[k]];
+    return out;
+  };
+  std::vector<std::size_t> used(n);
+  std::iota(used.begin(), used.end(), std::size_t{0});
+  Params current = start;
+  {
+    std::unique_ptr<Fit> f =
+        solve(current, r, sigmas(current, used), Loss::kHuber, 1.0, options.max_iterations);
+    if (f->converged) current = f->p;
+  }
+  std::vector<std::size_t> dropped;
+  for (int round = 0; round < 3; ++round) {
+    const std::vector<double> s = sigmas(current, used);
+    std::unique_ptr<Fit> f = solve(current, subset(used), s, Loss::kCauchy, options.cauchy_scale,
+                                   options.max_iterations);
+    if (!f->converged)
+      return fail(Status(StatusCode::kNotConverged, "gravity-norm: no convergence"));
+    current = f->p;
+    const std::vector<double> s2 = sigmas(current, used);
+    std::vector<double> z(used.size());
+    for (std::size_t k = 0; k < used.size(); ++k) z[k] = pose_error(current, r[used[k]]) / s2[k];
+    // Robust scatter of the normalised residuals, corrected for the 9
+    // parameters fitted; never below 1 (the σ are taken as a floor).
+    double scatter = 1.0;
+    if (used.size() > kGravityNormParams) {
+      const double m = static_cast<double>(used.size());
+      scatter = std::max(1.0, 1.4826 * median_abs(z) * std::sqrt(m / (m - kP)));
+    }
+    std::vector<std::size_t> keep;
+    for (std::size_t k = 0; k < used.size(); ++k) {
+      if (std::abs(z[k]) > options.outlier_k * scatter) {
+        dropped.push_back(used[k]);
+      } else {
+        keep.push_back(used[k]);
+      }
+    }
+    if (keep.size() == used.size()) break;
+    used = std::move(keep);
+    if (used.size() < kGravityNormParams) break;
+  }
+  std::sort(dropped.begin(), dropped.end());
+  if (3 * dropped.size() > n) {
+    diag.message = "gravity-norm: more than a third of the poses are inconsistent with the rest";
+    return fail(Status(StatusCode::kNotConverged,
+                       "gravity-norm: more than a third of the poses are outliers"));
+  }
+  if (used.size() < kGravityNormParams) {
+    diagnose(current, subset(used), options.max_dilution, false, &diag);
+    return fail(Status(StatusCode::kRankDeficient,
+                       "gravity-norm: fewer than 9 poses left after dropping outliers"));
+  }
+
+  // 3. Final solve on the kept poses, σ at the robust solution, Huber loss
+  // (quadratic for every pose that fits, so the covariance is the plain one).
+  const std::vector<Eigen::Vector3d> ru = subset(used);
+  std::vector<double> su = sigmas(current, used);
+  double scatter = 1.0;
+  {
+    std::vector<double> z(used.size());
+    for (std::size_t k = 0; k < used.size(); ++k) z[k] = pose_error(current, ru[k]) / su[k];
+    if (used.size() > kGravityNormParams) {
+      const double m = static_cast<double>(used.size());
+      scatter = std::max(1.0, 1.4826 * median_abs(z) * std::sqrt(m / (m - kP)));
+    }
+  }
+  std::unique_ptr<Fit> fit =
+      solve(current, ru, su, Loss::kHuber, options.huber_k * scatter, options.max_iterations);
+  if (!fit->converged)
+    return fail(Status(StatusCode::kNotConverged, "gravity-norm: no convergence"));
+  make_diagonal_positive(&fit->p);
+  const Params& p = fit->p;
+
+  // 4. Observability at the solution, with the poses actually used.
+  if (!diagnose(p, ru, options.max_dilution, true, &diag)) {
+    return fail(Status(StatusCode::kRankDeficient,
+                       "gravity-norm: the poses leave parameters undetermined"));
+  }
+
+  // 5. Covariance of (b, c) in gravity units.
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.num_threads = 1;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> blocks = {
+      {p.b, p.b}, {p.b, p.c}, {p.c, p.c}};
+  if (!cov.Compute(blocks, fit->problem.get())) {
+    diag.message = "gravity-norm: the covariance is singular";
+    return fail(Status(StatusCode::kRankDeficient, "gravity-norm: covariance is singular"));
+  }
+  Eigen::Matrix<double, 9, 9, Eigen::RowMajor> cov_rm;
+  if (!cov.GetCovarianceMatrix({p.b, p.c}, cov_rm.data())) {
+    return fail(Status(StatusCode::kInternal, "gravity-norm: covariance block missing"));
+  }
+  Mat9 cov_n = cov_rm;
+
+  GravityNormResult res;
+  double chi2 = 0.0, ss = 0.0;
+  for (std::size_t k = 0; k < used.size(); ++k) {
+    const double e = pose_error(p, ru[k]);
+    chi2 += (e / su[k]) * (e / su[k]);
+    ss += e * e;
+  }
+  res.chi2 = chi2;
+  res.dof = static_cast<int>(used.size()) - kP;
+  res.residual_rms = std::sqrt(ss / static_cast<double>(used.size()));
+  double factor = 1.0;
+  const double red = res.dof > 0 ? chi2 / res.dof : 0.0;
+  switch (options.covariance_scaling) {
+    case CovarianceScaling::kAuto:
+      if (res.dof > 0 && chi2 > chi2_quantile_99(res.dof)) factor = red;
+      break;
+    case CovarianceScaling::kMeasuredNoise: break;
+    case CovarianceScaling::kResidualScatter:
+      if (res.dof > 0) factor = red;
+      break;
+  }
+  res.covariance_scale = factor;
+  cov_n *= factor;
+
+  // 6. Back to the readings' unit and to the reported parameters.
+  Vec9 unit;
+  unit << g, g, g, 1.0 / g, 1.0 / g, 1.0 / g, 1.0 / g, 1.0 / g, 1.0 / g;
+  res.covariance = unit.asDiagonal() * cov_n * unit.asDiagonal();
+  Vec9 value;
+  Mat9 gd;
+  derived_with_jacobian(p, &value, &gd);
+  Vec9 dunit;
+  dunit << g, g, g, g, g, g, 1.0, 1.0, 1.0;
+  res.parameter_covariance =
+      dunit.asDiagonal() * (gd * cov_n * gd.transpose()) * dunit.asDiagonal();
+  const Vec9 dval = dunit.cwiseProduct(value);
+  const Vec9 dsig = res.parameter_covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+  res.bias = dval.segment<3>(0);
+  res.scale = dval.segment<3>(3);
+  res.skew = dval.segment<3>(6);
+  res.bias_sigma = dsig.segment<3>(0);
+  res.scale_sigma = dsig.segment<3>(3);
+  res.skew_sigma = dsig.segment<3>(6);
+  res.correction = p.C() / g;
+  for (int k = 0; k < 6; ++k) {
+    res.correction_sigma(kCRow[k], kCCol[k]) =
+        std::sqrt(std::max(0.0, res.covariance(3 + k, 3 + k)));
+  }
+
+  res.pose_residuals.resize(n);
+  res.pose_errors.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    res.pose_errors[i] = pose_error(p, r[i]);
+    res.pose_residuals[i] = res.pose_errors[i] / radial_sigma(p, obs[i], options.min_sigma);
+  }
+  res.dropped = std::move(dropped);
+  res.poses_used = used.size();
+  for (std::size_t i : used) res.samples_used += obs[i].samples;
+  res.diagnostics = diag;
+  if (diagnostics != nullptr) *diagnostics = diag;
+  return res;
+}
+
+}  // namespace accelcal::calibration

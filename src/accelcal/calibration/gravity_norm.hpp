@@ -1,0 +1,164 @@
+// accelcal::calibration: the fixture-free ("gravity-norm") 3-axis calibration.
+//
+// The device is held or placed still in varied, unknown poses. The only
+// constraint is that the calibrated reading has the local gravity magnitude,
+//
+//   ‖C·(r_i − b)‖ = g   for every pose mean r_i,
+//
+// so the readings lie on an ellipsoid with centre b. That fixes 9 of the 12
+// parameters of r = M·u + b: the bias b (3), the three axis sensitivities
+// scale[i] = ‖row i of M‖ and the three angles between the axes. A rotation of
+// the calibrated frame (3 parameters) changes nothing in the data, so it is
+// fixed by a convention:
+//
+//   C (= M⁻¹) is upper triangular with a positive diagonal;
+//
+// equivalently M is upper triangular: the calibrated x axis lies along the
+// sensor's x axis, the calibrated y axis in the sensor's x-y plane, and z
+// completes the frame. bias, scale and the inter-axis angles do not depend on
+// the convention; `correction` does. (See docs/calibration.md.)
+//
+// Method: an algebraic ellipsoid fit (linear least squares on the general
+// quadric, Cholesky of its matrix) gives the start (least median of squares
+// over pose subsets when a pose is far off); Ceres refines the 9
+// parameters under a Cauchy loss on the per-pose residuals
+// (‖C·(r_i − b)‖ − g) / σ_i, σ_i the pose's radial noise; poses beyond
+// `outlier_k` σ are dropped and the rest re-solved (Huber loss); the
+// covariance comes from ceres::Covariance. Pose sets that cannot determine the
+// parameters are refused from the conditioning of the Jacobian.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "accelcal/axis3.hpp"
+#include "accelcal/result.hpp"
+#include "accelcal/status.hpp"
+
+namespace accelcal::calibration {
+
+/// One static pose: the mean reading and its per-axis 1σ uncertainty, in the
+/// readings' unit (g, m/s², counts: the unit of GravityNormOptions::gravity).
+struct PoseObservation {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Vector3d mean_sigma = Eigen::Vector3d::Zero();
+  std::size_t samples = 0;  ///< samples behind the mean (reported only)
+};
+
+/// How the covariance is scaled.
+enum class CovarianceScaling {
+  /// Trust the poses' σ unless the fit's χ² rejects them (χ² above its 99 %
+  /// quantile for the degrees of freedom): then scale by χ²/dof. Honest when
+  /// the σ are right and safe when they are too small (model error).
+  kAuto,
+  /// Always trust the poses' σ (covariance = (JᵀJ)⁻¹ of the weighted problem).
+  kMeasuredNoise,
+  /// Always scale by the reduced χ² (needs more poses than parameters).
+  kResidualScatter,
+};
+
+struct GravityNormOptions {
+  /// The local gravity magnitude in the readings' unit: 1 for g, 9.80665 for
+  /// m/s², e.g. 256 for counts of a ±8 g 10-bit part.
+  double gravity = 1.0;
+  /// Poses whose normalised residual exceeds outlier_k · s after the robust
+  /// solve are dropped (s = max(1, robust scatter of the normalised residuals)).
+  double outlier_k = 5.0;
+  /// Cauchy loss scale of the first solve, in pose σ.
+  double cauchy_scale = 3.0;
+  /// Huber loss threshold of the final solve, in s (see outlier_k).
+  double huber_k = 3.0;
+  /// Refuse when a parameter's geometric dilution exceeds this: its σ would be
+  /// more than max_dilution times the pose noise / √poses (see docs). 100
+  /// accepts a hemisphere (≈ 20) and refuses caps of 45° or less (≥ 250).
+  double max_dilution = 100.0;
+  /// Floor of a pose's radial σ, as a fraction of gravity (noiseless or
+  /// quantised data report σ = 0).
+  double min_sigma = 1e-6;
+  CovarianceScaling covariance_scaling = CovarianceScaling::kAuto;
+  int max_iterations = 100;
+};
+
+/// Number of identifiable parameters.
+inline constexpr std::size_t kGravityNormParams = 9;
+
+/// Names of the rotation-invariant parameters, in the order of
+/// GravityNormResult::parameter_covariance and GravityNormDiagnostics::dilution:
+/// bias_x, bias_y, bias_z, scale_x, scale_y, scale_z, skew_xy, skew_xz, skew_yz.
+extern const std::array<const char*, kGravityNormParams> kGravityNormParamNames;
+
+/// How well the poses determine the parameters. Filled on success and on a
+/// kRankDeficient refusal (then `message` says what is undetermined).
+struct GravityNormDiagnostics {
+  /// Per parameter (kGravityNormParamNames order): its σ per unit pose noise
+  /// times √poses — bias relative to the mean scale, scale relative to
+  /// itself, skew in rad. About 5 for 20 poses spread over the sphere, 10 for
+  /// 12, 20 over a hemisphere; thousands for an undetermined parameter.
+  Eigen::Matrix<double, 9, 1> dilution = Eigen::Matrix<double, 9, 1>::Zero();
+  /// On refusal: the parameters above max_dilution (and within 100× of the
+  /// worst), worst first. Otherwise the three worst-determined.
+  std::vector<std::string> worst_determined;
+  /// Orientations that would most reduce the uncertainty, best first, e.g.
+  /// "-z up" (the sensor's −z axis pointing up) or "+x+y up" (between them).
+  std::vector<std::string> suggested_orientations;
+  /// Human-readable reason of a refusal (empty on success).
+  std::string message;
+};
+
+struct GravityNormResult {
+  /// u = correction·(r − bias) is the calibrated reading in g; upper
+  /// triangular with positive diagonal (the frame convention above).
+  Eigen::Matrix3d correction = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d correction_sigma = Eigen::Matrix3d::Zero();  ///< 0 below the diagonal
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero();              ///< readings' unit
+  Eigen::Vector3d bias_sigma = Eigen::Vector3d::Zero();
+  Eigen::Vector3d scale = Eigen::Vector3d::Zero();  ///< ‖row i of M‖, readings' unit per g
+  Eigen::Vector3d scale_sigma = Eigen::Vector3d::Zero();
+  /// Non-orthogonality of the axis pairs (xy, xz, yz): 90° minus the angle
+  /// between the axes' true directions, rad.
+  Eigen::Vector3d skew = Eigen::Vector3d::Zero();
+  Eigen::Vector3d skew_sigma = Eigen::Vector3d::Zero();
+  /// Covariance of the solved parameters (b_x, b_y, b_z, C00, C01, C02, C11,
+  /// C12, C22) in the readings' units (C in 1/unit).
+  Eigen::Matrix<double, 9, 9> covariance = Eigen::Matrix<double, 9, 9>::Zero();
+  /// Covariance of (bias, scale, skew), kGravityNormParamNames order.
+  Eigen::Matrix<double, 9, 9> parameter_covariance = Eigen::Matrix<double, 9, 9>::Zero();
+  double residual_rms = 0.0;      ///< RMS of ‖C(r − b)‖ − g over the used poses, in g
+  double chi2 = 0.0;              ///< Σ (residual/σ)² over the used poses
+  int dof = 0;                    ///< used poses − 9
+  double covariance_scale = 1.0;  ///< factor applied to the σ-based covariance
+  /// Per input pose (dropped ones too): (‖C(r − b)‖ − g) / σ at the solution.
+  std::vector<double> pose_residuals;
+  /// Per input pose: ‖C(r − b)‖ − g in g.
+  std::vector<double> pose_errors;
+  /// Indices of the dropped (moved) poses, ascending.
+  std::vector<std::size_t> dropped;
+  std::size_t poses_used = 0;
+  std::size_t samples_used = 0;  ///< Σ samples of the used poses
+  GravityNormDiagnostics diagnostics;
+
+  /// The forward model r = M·u + b (M = correction⁻¹) in the convention frame.
+  Axis3Params<double> params() const;
+};
+
+/// Calibrates from unknown-orientation poses.
+/// Returns:
+///  - kInvalidArgument: gravity not > 0, a non-finite mean, a negative or
+///    non-finite σ, or options out of domain;
+///  - kRankDeficient: fewer than 9 poses (9 needed, 12 or more recommended),
+///    or poses that leave parameters undetermined (all on one circle, i.e.
+///    rotations about one axis; bunched together), or too few left after
+///    dropping outliers; `diagnostics` (when given) names the parameters and
+///    the orientations to add;
+///  - kNotConverged: Ceres did not converge, or more than a third of the
+///    poses disagree with the rest (not one sensor on one sphere);
+///  - otherwise the calibration (its diagnostics are copied to `diagnostics`).
+Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservation>& poses,
+                                                 const GravityNormOptions& options = {},
+                                                 GravityNormDiagnostics* diagnostics = nullptr);
+
+}  // namespace accelcal::calibration
