@@ -142,6 +142,27 @@ TEST_P(FixtureCalibration, RecoversTheTruthWithinItsSigma) {
 INSTANTIATE_TEST_SUITE_P(Presets, FixtureCalibration,
                          ::testing::Values("study-1axis", "study-2axis", "mems-3axis"));
 
+// Held by hand, orientations unknown: the gravity-norm method. Bias and
+// scale do not depend on the frame convention, so they compare with the truth.
+TEST_F(Cli, FreeCalibrationRecoversBiasAndScale) {
+  ASSERT_EQ(run("simulate --preset mems-3axis --mode free --no-pose-column --glitch-rate 0.003 "
+                "--seed 12 --out rec.csv")
+                .code,
+            0);
+  const Outcome r = run("calibrate --input rec.csv --out cal.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
+  const auto truth = accelcal::io::read_calibration(path("rec.truth.json").string());
+  EXPECT_EQ(cal.method, "gravity-norm");
+  EXPECT_EQ(cal.poses, 20);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(cal.three.bias[i] - truth.three.bias[i]), 4.0 * cal.three.bias_sigma[i]);
+    EXPECT_LT(std::abs(cal.three.scale[i] - truth.three.scale[i]), 4.0 * cal.three.scale_sigma[i]);
+    // The frame convention: correction is upper triangular.
+    for (int j = 0; j < i; ++j) EXPECT_EQ(cal.three.correction(i, j), 0.0);
+  }
+}
+
 TEST_F(Cli, FixtureWithoutPoseColumnIsSegmentedByItself) {
   ASSERT_EQ(
       run("simulate --preset mems-3axis --mode fixture --no-pose-column --seed 8 --glitch-rate "
@@ -341,13 +362,21 @@ TEST_F(Cli, CalibrateReadsStdinAndWritesStdout) {
 }
 
 TEST_F(Cli, UndeterminedIsExit3AndWritesNothing) {
-  // Free mode: no known orientations, which this build cannot calibrate.
-  ASSERT_EQ(run("simulate --out free.csv --seed 4").code, 0);
+  // Six hand-held poses: the gravity-norm fit has 9 unknowns.
+  ASSERT_EQ(run("simulate --out few.csv --poses 6 --seed 4").code, 0);
   write("cal.json", "keep me");
-  Outcome r = run("calibrate --input free.csv --out cal.json");
+  Outcome r = run("calibrate --input few.csv --out cal.json");
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_EQ(r.err.rfind("error: ", 0), 0u);
+  EXPECT_NE(r.err.find("add poses with"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(path("cal.json")), "keep me");
+
+  // A 2-axis sensor without known angles: gravity fixes no angle.
+  ASSERT_EQ(run("simulate --preset study-2axis --out two.csv --seed 4").code, 0);
+  r = run("calibrate --input two.csv --out two.json");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("phi_deg"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("two.json")));
 
   // Three 3-axis poses (fewer than the 4 the 12 parameters need).
   write("three.csv",

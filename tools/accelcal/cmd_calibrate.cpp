@@ -12,6 +12,7 @@
 #include "accelcal/axis2_calibration.hpp"
 #include "accelcal/axis3.hpp"
 #include "accelcal/axis3_calibration.hpp"
+#include "accelcal/calibration/gravity_norm.hpp"
 #include "accelcal/io/calibration_json.hpp"
 #include "accelcal/io/recording.hpp"
 #include "command.hpp"
@@ -133,6 +134,47 @@ io::CalibrationFile calibrate_3axis(const std::vector<PoseEstimate>& poses,
   return cal;
 }
 
+// Fixture-free: only |C·(r − b)| = g is known of each pose (docs/calibration.md).
+io::CalibrationFile calibrate_gravity_norm(const std::vector<PoseEstimate>& poses, double gravity,
+                                           std::vector<Row>& rows, nlohmann::ordered_json& extra) {
+  std::vector<calibration::PoseObservation> obs;
+  for (const PoseEstimate& p : poses) obs.push_back({p.mean, p.mean_sigma, p.samples});
+  calibration::GravityNormOptions options;
+  options.gravity = gravity;
+  calibration::GravityNormDiagnostics diag;
+  const Result<calibration::GravityNormResult> fit =
+      calibration::calibrate_gravity_norm(obs, options, &diag);
+  if (!fit.ok()) {
+    const bool bad_data = fit.status().code() == StatusCode::kInvalidArgument;
+    throw ToolError(
+        bad_data ? kExitBadInput : kExitUndetermined,
+        std::to_string(poses.size()) + " poses cannot determine the calibration: " +
+            (diag.message.empty() ? std::string(fit.status().message()) : diag.message));
+  }
+  io::CalibrationFile cal;
+  cal.axes = 3;
+  cal.three.bias = fit->bias;
+  cal.three.bias_sigma = fit->bias_sigma;
+  cal.three.scale = fit->scale;
+  cal.three.scale_sigma = fit->scale_sigma;
+  cal.three.correction = fit->correction;
+  cal.residual_rms = fit->residual_rms * gravity;  // made g again by the caller
+  const char* names[] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i)
+    rows.push_back({std::string("bias_") + names[i], cal.three.bias[i], cal.three.bias_sigma[i]});
+  for (int i = 0; i < 3; ++i)
+    rows.push_back(
+        {std::string("scale_") + names[i], cal.three.scale[i], cal.three.scale_sigma[i]});
+  extra["frame"] =
+      "correction is upper triangular: the calibrated x axis is the sensor's x axis, y lies in "
+      "the sensor's x-y plane (docs/calibration.md)";
+  extra["skew"] = {fit->skew[0], fit->skew[1], fit->skew[2]};
+  extra["skew_sigma"] = {fit->skew_sigma[0], fit->skew_sigma[1], fit->skew_sigma[2]};
+  extra["poses_dropped"] = fit->dropped;
+  extra["pose_residuals"] = fit->pose_residuals;
+  return cal;
+}
+
 void add_truth(std::vector<Row>& rows, const io::CalibrationFile& t) {
   for (Row& r : rows) {
     const std::string& n = r.name;
@@ -171,14 +213,14 @@ int run_calibrate(const CalibrateOptions& o) {
     throw ToolError(
         kExitBadInput,
         "--method must be auto, known-orientation or gravity-norm, not '" + method + "'");
-  if (method == "gravity-norm") {
+  if (method == "gravity-norm" && rec.axes() != 3) {
     throw ToolError(kExitUndetermined,
-                    rec.source +
-                        ": the recording has no known orientations (angle_deg, phi_deg "
-                        "or ref_x/ref_y/ref_z columns) and this build calibrates from "
-                        "known orientations only; record on a fixture and add them");
+                    rec.source + ": a " + std::to_string(rec.axes()) +
+                        "-axis sensor cannot be calibrated without known angles (gravity alone "
+                        "fixes no angle in fewer than 3 axes); record on a fixture with the " +
+                        (rec.axes() == 1 ? "angle_deg" : "phi_deg") + " column");
   }
-  if (!fixture_columns_fit) {
+  if (method == "known-orientation" && !fixture_columns_fit) {
     throw ToolError(kExitBadInput, rec.source + ": known-orientation calibration of a " +
                                        std::to_string(rec.axes()) + "-axis recording needs the " +
                                        (rec.axes() == 1   ? "angle_deg"
@@ -192,7 +234,10 @@ int run_calibrate(const CalibrateOptions& o) {
   for (const std::string& w : warnings) std::cerr << "warning: " << rec.source << ": " << w << "\n";
 
   std::vector<Row> rows;
-  io::CalibrationFile cal = rec.axes() == 1   ? calibrate_1axis(poses, rows)
+  nlohmann::ordered_json method_extra = nlohmann::ordered_json::object();
+  io::CalibrationFile cal = method == "gravity-norm"
+                                ? calibrate_gravity_norm(poses, o.gravity, rows, method_extra)
+                            : rec.axes() == 1 ? calibrate_1axis(poses, rows)
                             : rec.axes() == 2 ? calibrate_2axis(poses, rows)
                                               : calibrate_3axis(poses, rows);
   cal.method = method;
@@ -217,6 +262,8 @@ int run_calibrate(const CalibrateOptions& o) {
                          {"noise", {p.noise.x(), p.noise.y(), p.noise.z()}}});
   }
   cal.extra["source"] = rec.source;
+  for (auto it = method_extra.begin(); it != method_extra.end(); ++it)
+    cal.extra[it.key()] = it.value();
   cal.extra["pose_list"] = pose_list;
 
   bool have_truth = false;

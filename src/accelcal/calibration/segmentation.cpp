@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "accelcal/static_detector.hpp"
@@ -174,6 +175,23 @@ Result<std::vector<RecordedPose>> segment_recording(
                              options.max_fit_rms_ratio * pose.noise[a];
         }
         if (!fits) break;
+        // The model is linear in the swing angle θ, but a real swing is a
+        // rotation: it also pulls the reading towards the centre of the
+        // sphere by |g|·θ²/2, which averages to |g|·θ₀²/4·(1 − e^(−2σT))/(2σT)
+        // over a window of length T starting at angle θ₀. Where that bias
+        // exceeds a quarter of the offset's σ the look-back is too long.
+        const double gnorm = pose.mean.norm();
+        if (gnorm > 0.0 && f->damping > 0.0) {
+          double a0 = 0.0;
+          for (const auto& ax : f->axes) a0 = std::max(a0, ax.amplitude);
+          const double theta0 = a0 / gnorm;
+          const double span = ft[ft.size() - 1] - ft[0];
+          const double decay = 2.0 * f->damping * span;
+          const double bias = gnorm * theta0 * theta0 / 4.0 * (1.0 - std::exp(-decay)) / decay;
+          double sigma = std::numeric_limits<double>::infinity();
+          for (const auto& ax : f->axes) sigma = std::min(sigma, ax.offset_sigma);
+          if (bias > 0.25 * sigma) break;
+        }
         for (Eigen::Index a = 0; a < k; ++a) {
           pose.mean[a] = f->axes[static_cast<std::size_t>(a)].offset;
           pose.mean_sigma[a] = f->axes[static_cast<std::size_t>(a)].offset_sigma;
