@@ -7,6 +7,11 @@ find_package(Ceres 2.1 REQUIRED)
 accelcal_add_test(test_transient_fit SOURCES test_transient_fit.cpp test_segmentation.cpp
                   LIBS accelcal::calibration Ceres::ceres)
 
+if(ACCELCAL_WITH_SIMULATION)
+  accelcal_add_test(test_segmentation_swing SOURCES test_segmentation_swing.cpp LIBS
+                    accelcal::calibration accelcal::simulation)
+endif()
+
 # Issue 5: the fixture-free (gravity-norm) 3-axis calibrator.
 accelcal_add_test(test_gravity_norm SOURCES test_gravity_norm.cpp LIBS accelcal::calibration)
 
