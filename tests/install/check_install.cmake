@@ -26,6 +26,9 @@ endif()
 # 1. CMake package, with the components this build has.
 run(${CMAKE_COMMAND} -S ${CONSUMER} -B ${WORK}/cmake -G ${GENERATOR}
     -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${PREFIX}
+    # Built with the package's own flags: a sanitizer build's static libraries
+    # need the sanitizer runtime at link time.
+    "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${LINKER_FLAGS}"
     -DACCELCAL_EXPECT_VERSION=${VERSION} -DWITH_IO=${WITH_IO} -DWITH_CERES=${WITH_CERES}
     -DWITH_LINUX=${WITH_LINUX} -DWITH_SIMULATION=${WITH_SIMULATION})
 run(${CMAKE_COMMAND} --build ${WORK}/cmake)
