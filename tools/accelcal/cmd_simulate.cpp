@@ -27,20 +27,13 @@ struct SimulateOptions {
   std::uint64_t seed = 1;
   int poses = 0;  // 0: the mode's default set
   double hold_s = 4.0;
-  double rate_hz = 100.0;
   double noise = -1.0;  // <0: the preset's
   double lsb = 0.0;
   double full_scale = 16.0;
-  double glitch_rate = 0.0;
   double placement_deg = -1.0;  // <0: 0.05° on a fixture, 3° by hand
-  double swing_deg = 4.0;
-  double swing_damping = 1.2;
-  double swing_omega = 7.0;
-  double motion_s = 1.5;
-  double hand_g = 0.3;
-  double temp_start = 25.0;
-  double temp_drift = 0.0;
   double bias_tc = 0.0;
+  /// Rate, swing, carrying, glitches, temperature: the simulator's defaults.
+  sim::MotionModel motion;
   bool no_pose_column = false;
 };
 
@@ -99,20 +92,11 @@ int run_simulate(const SimulateOptions& o) {
   sensor.lsb = o.lsb;
   sensor.full_scale = o.full_scale;
   sensor.bias_per_c = Eigen::Vector3d::Constant(o.bias_tc);
-  sensor.temp_ref_c = o.temp_start;
+  sensor.temp_ref_c = o.motion.temp_start_c;
 
-  sim::MotionModel motion;
-  motion.rate_hz = o.rate_hz;
+  sim::MotionModel motion = o.motion;
   motion.placement_error_deg =
       o.placement_deg >= 0.0 ? o.placement_deg : (o.mode == "fixture" ? 0.05 : 3.0);
-  motion.swing_amplitude_deg = o.swing_deg;
-  motion.swing_damping = o.swing_damping;
-  motion.swing_omega = o.swing_omega;
-  motion.motion_seconds = o.motion_s;
-  motion.hand_accel_g = o.hand_g;
-  motion.glitch_rate = o.glitch_rate;
-  motion.temp_start_c = o.temp_start;
-  motion.temp_per_s = o.temp_drift;
   motion.planar = axes == 2;
 
   std::mt19937_64 rng(o.seed ^ 0x9e3779b97f4a7c15ULL);
@@ -125,7 +109,7 @@ int run_simulate(const SimulateOptions& o) {
   const std::vector<sim::Sample> samples = sim::run_script(device, script);
 
   std::vector<io::Column> optional;
-  const bool temperature = o.temp_drift != 0.0 || o.bias_tc != 0.0;
+  const bool temperature = motion.temp_per_s != 0.0 || o.bias_tc != 0.0;
   if (temperature) optional.push_back(io::Column::kTempC);
   if (!o.no_pose_column) optional.push_back(io::Column::kPose);
   const bool fixture = o.mode == "fixture";
@@ -182,9 +166,9 @@ int run_simulate(const SimulateOptions& o) {
                               {"mode", o.mode},
                               {"seed", o.seed},
                               {"noise_sigma", sensor.noise_sigma},
-                              {"rate_hz", o.rate_hz},
+                              {"rate_hz", motion.rate_hz},
                               {"placement_error_deg", motion.placement_error_deg},
-                              {"glitch_rate", o.glitch_rate}};
+                              {"glitch_rate", motion.glitch_rate}};
   if (o.bias_tc != 0.0) truth.extra["bias_per_c"] = {o.bias_tc, o.bias_tc, o.bias_tc};
 
   // The truth first: if it cannot be written, the recording is not left
@@ -222,7 +206,7 @@ Subcommand register_simulate(CLI::App& parent) {
   app->add_option("--poses", o->poses, "number of poses (default: 12, 8, 14 fixture / 20 free)");
   app->add_option("--hold", o->hold_s, "seconds each pose is held, settling included")
       ->capture_default_str();
-  app->add_option("--rate", o->rate_hz, "sample rate, Hz")->capture_default_str();
+  app->add_option("--rate", o->motion.rate_hz, "sample rate, Hz")->capture_default_str();
   app->add_option("--noise", o->noise, "white noise per axis, g (1 sigma; default: the preset's)");
   app->add_option("--lsb", o->lsb,
                   "quantisation step, g (0: none; an ADXL345 at full "
@@ -230,24 +214,26 @@ Subcommand register_simulate(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--full-scale", o->full_scale, "readings saturate at +-this, g")
       ->capture_default_str();
-  app->add_option("--glitch-rate", o->glitch_rate,
+  app->add_option("--glitch-rate", o->motion.glitch_rate,
                   "probability per sample of a garbage reading on one axis")
       ->capture_default_str();
   app->add_option("--placement-error", o->placement_deg,
                   "1 sigma placement error, degrees (default: 0.05 fixture, 3 free)");
-  app->add_option("--swing", o->swing_deg, "settling swing amplitude after placement, degrees")
+  app->add_option("--swing", o->motion.swing_amplitude_deg,
+                  "settling swing amplitude after placement, degrees")
       ->capture_default_str();
-  app->add_option("--swing-damping", o->swing_damping, "swing decay rate sigma, 1/s")
+  app->add_option("--swing-damping", o->motion.swing_damping, "swing decay rate sigma, 1/s")
       ->capture_default_str();
-  app->add_option("--swing-omega", o->swing_omega, "swing angular frequency omega, rad/s")
+  app->add_option("--swing-omega", o->motion.swing_omega, "swing angular frequency omega, rad/s")
       ->capture_default_str();
-  app->add_option("--motion", o->motion_s, "seconds to carry the device between poses")
+  app->add_option("--motion", o->motion.motion_seconds, "seconds to carry the device between poses")
       ->capture_default_str();
-  app->add_option("--hand-accel", o->hand_g, "peak hand acceleration while carrying, g")
+  app->add_option("--hand-accel", o->motion.hand_accel_g,
+                  "peak hand acceleration while carrying, g")
       ->capture_default_str();
-  app->add_option("--temp-start", o->temp_start, "temperature at the start, deg C")
+  app->add_option("--temp-start", o->motion.temp_start_c, "temperature at the start, deg C")
       ->capture_default_str();
-  app->add_option("--temp-drift", o->temp_drift, "temperature drift, deg C per second")
+  app->add_option("--temp-drift", o->motion.temp_per_s, "temperature drift, deg C per second")
       ->capture_default_str();
   app->add_option("--bias-tc", o->bias_tc, "bias change per deg C on every axis, g")
       ->capture_default_str();
