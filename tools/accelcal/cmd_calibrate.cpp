@@ -48,6 +48,16 @@ std::string fixed(double v, int decimals) {
   return buf;
 }
 
+// The summary rows of a 3-axis calibration: bias and scale per axis (both
+// methods report the same, and both are independent of the frame).
+void add_3axis_rows(const io::Calibration3& c, std::vector<Row>& rows) {
+  const char* names[] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i)
+    rows.push_back({std::string("bias_") + names[i], c.bias[i], c.bias_sigma[i]});
+  for (int i = 0; i < 3; ++i)
+    rows.push_back({std::string("scale_") + names[i], c.scale[i], c.scale_sigma[i]});
+}
+
 io::CalibrationFile calibrate_1axis(const std::vector<PoseEstimate>& poses,
                                     std::vector<Row>& rows) {
   Axis1LeastSquares<double> ls;
@@ -125,12 +135,7 @@ io::CalibrationFile calibrate_3axis(const std::vector<PoseEstimate>& poses,
   cal.three.scale_sigma = cov.scale_sigma(fit->params);
   cal.three.correction = corr->C;
   cal.residual_rms = fit->residual_rms;
-  const char* names[] = {"x", "y", "z"};
-  for (int i = 0; i < 3; ++i)
-    rows.push_back({std::string("bias_") + names[i], cal.three.bias[i], cal.three.bias_sigma[i]});
-  for (int i = 0; i < 3; ++i)
-    rows.push_back(
-        {std::string("scale_") + names[i], cal.three.scale[i], cal.three.scale_sigma[i]});
+  add_3axis_rows(cal.three, rows);
   return cal;
 }
 
@@ -159,12 +164,7 @@ io::CalibrationFile calibrate_gravity_norm(const std::vector<PoseEstimate>& pose
   cal.three.scale_sigma = fit->scale_sigma;
   cal.three.correction = fit->correction;
   cal.residual_rms = fit->residual_rms * gravity;  // made g again by the caller
-  const char* names[] = {"x", "y", "z"};
-  for (int i = 0; i < 3; ++i)
-    rows.push_back({std::string("bias_") + names[i], cal.three.bias[i], cal.three.bias_sigma[i]});
-  for (int i = 0; i < 3; ++i)
-    rows.push_back(
-        {std::string("scale_") + names[i], cal.three.scale[i], cal.three.scale_sigma[i]});
+  add_3axis_rows(cal.three, rows);
   extra["frame"] =
       "correction is upper triangular: the calibrated x axis is the sensor's x axis, y lies in "
       "the sensor's x-y plane (docs/calibration.md)";
