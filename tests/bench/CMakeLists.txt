@@ -3,3 +3,11 @@ find_package(benchmark REQUIRED)
 add_executable(bench_core bench_core.cpp)
 target_link_libraries(bench_core PRIVATE accelcal::core benchmark::benchmark_main)
 accelcal_core_warnings(bench_core)
+
+# Issue 5: the calibrators' accuracy against the Cramér–Rao bound and their solve time
+# (docs/performance.md quotes both).
+if(TARGET accelcal::calibration)
+  add_executable(bench_calibration bench_calibration.cpp)
+  target_link_libraries(bench_calibration PRIVATE accelcal::calibration benchmark::benchmark)
+  accelcal_host_warnings(bench_calibration)
+endif()

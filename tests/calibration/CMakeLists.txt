@@ -19,3 +19,13 @@ accelcal_add_test(test_gravity_norm SOURCES test_gravity_norm.cpp LIBS accelcal:
 add_executable(transient_figure transient_figure.cpp)
 target_link_libraries(transient_figure PRIVATE accelcal::calibration)
 accelcal_host_warnings(transient_figure)
+
+# Issue 5: the known-orientation (fixture) calibrators refined by Ceres, 1/2/3 axes.
+accelcal_add_test(test_known_orientation SOURCES test_known_orientation.cpp LIBS
+                  accelcal::calibration)
+
+# Issue 5: the 2-axis ellipse fit (unknown table angles).
+accelcal_add_test(test_axis2_ellipse SOURCES test_axis2_ellipse.cpp LIBS accelcal::calibration)
+
+# Issue 5: pose guidance (D-optimal next orientation, poses to a target).
+accelcal_add_test(test_pose_guidance SOURCES test_pose_guidance.cpp LIBS accelcal::calibration)

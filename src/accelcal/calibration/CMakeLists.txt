@@ -2,7 +2,19 @@ find_package(Ceres 2.1 REQUIRED)
 
 accelcal_add_host_library(
   calibration
-  SOURCES transient_fit.cpp segmentation.cpp gravity_norm.cpp
-  HEADERS transient_fit.hpp segmentation.hpp gravity_norm.hpp)
+  SOURCES transient_fit.cpp
+          segmentation.cpp
+          solver.cpp
+          gravity_norm.cpp
+          known_orientation.cpp
+          axis2_ellipse.cpp
+          pose_guidance.cpp
+  HEADERS transient_fit.hpp
+          segmentation.hpp
+          solver.hpp
+          gravity_norm.hpp
+          known_orientation.hpp
+          axis2_ellipse.hpp
+          pose_guidance.hpp)
 # Ceres types stay inside the sources; the public headers need only Eigen.
 target_link_libraries(accelcal_calibration PRIVATE Ceres::ceres)

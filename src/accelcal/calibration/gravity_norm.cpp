@@ -1,5 +1,7 @@
 #include "accelcal/calibration/gravity_norm.hpp"
 
+#include "accelcal/calibration/impl/ceres_solve.hpp"
+
 #include <ceres/ceres.h>
 #include <ceres/jet.h>
 #include <Eigen/Dense>
@@ -443,18 +445,8 @@ std::unique_ptr<Fit> solve(const Params& start, const std::vector<Eigen::Vector3
         new ceres::AutoDiffCostFunction<NormResidual, 1, 3, 6>(new NormResidual(r[i], sigma[i])),
         fit->loss.get(), fit->p.b, fit->p.c);
   }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = max_iterations;
-  so.function_tolerance = 1e-14;
-  so.gradient_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-14;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  so.num_threads = 1;
   ceres::Solver::Summary summary;
-  ceres::Solve(so, fit->problem.get(), &summary);
-  fit->converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
+  fit->converged = impl::solve_quietly(fit->problem.get(), max_iterations, 1e-14, &summary);
   return fit;
 }
 
@@ -468,21 +460,6 @@ void make_diagonal_positive(Params* p) {
       for (int k = 0; k < len[row]; ++k) p->c[first[row] + k] = -p->c[first[row] + k];
     }
   }
-}
-
-double median_abs(std::vector<double> v) {
-  for (double& x : v) x = std::abs(x);
-  const std::size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  return v[mid];
-}
-
-// Wilson–Hilferty approximation of the 99 % quantile of χ²(dof).
-double chi2_quantile_99(double dof) {
-  const double z = 2.326347874;
-  const double a = 2.0 / (9.0 * dof);
-  const double t = 1.0 - a + z * std::sqrt(a);
-  return dof * t * t * t;
 }
 
 // Median over the poses of |residual| / σ at p.
@@ -652,11 +629,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
     for (std::size_t k = 0; k < used.size(); ++k) z[k] = pose_error(current, r[used[k]]) / s2[k];
     // Robust scatter of the normalised residuals, corrected for the 9
     // parameters fitted; never below 1 (the σ are taken as a floor).
-    double scatter = 1.0;
-    if (used.size() > kGravityNormParams) {
-      const double m = static_cast<double>(used.size());
-      scatter = std::max(1.0, 1.4826 * median_abs(z) * std::sqrt(m / (m - kP)));
-    }
+    const double scatter = robust_scatter(z, kP);
     std::vector<std::size_t> keep;
     for (std::size_t k = 0; k < used.size(); ++k) {
       if (std::abs(z[k]) > options.outlier_k * scatter) {
@@ -689,10 +662,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   {
     std::vector<double> z(used.size());
     for (std::size_t k = 0; k < used.size(); ++k) z[k] = pose_error(current, ru[k]) / su[k];
-    if (used.size() > kGravityNormParams) {
-      const double m = static_cast<double>(used.size());
-      scatter = std::max(1.0, 1.4826 * median_abs(z) * std::sqrt(m / (m - kP)));
-    }
+    scatter = robust_scatter(z, kP);
   }
   std::unique_ptr<Fit> fit =
       solve(current, ru, su, Loss::kHuber, options.huber_k * scatter, options.max_iterations);
@@ -734,17 +704,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   res.chi2 = chi2;
   res.dof = static_cast<int>(used.size()) - kP;
   res.residual_rms = std::sqrt(ss / static_cast<double>(used.size()));
-  double factor = 1.0;
-  const double red = res.dof > 0 ? chi2 / res.dof : 0.0;
-  switch (options.covariance_scaling) {
-    case CovarianceScaling::kAuto:
-      if (res.dof > 0 && chi2 > chi2_quantile_99(res.dof)) factor = red;
-      break;
-    case CovarianceScaling::kMeasuredNoise: break;
-    case CovarianceScaling::kResidualScatter:
-      if (res.dof > 0) factor = red;
-      break;
-  }
+  const double factor = covariance_factor(options.covariance_scaling, chi2, res.dof);
   res.covariance_scale = factor;
   cov_n *= factor;
 

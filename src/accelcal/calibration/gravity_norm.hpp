@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "accelcal/axis3.hpp"
+#include "accelcal/calibration/solver.hpp"
 #include "accelcal/result.hpp"
 #include "accelcal/status.hpp"
 
@@ -47,18 +48,6 @@ struct PoseObservation {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   Eigen::Vector3d mean_sigma = Eigen::Vector3d::Zero();
   std::size_t samples = 0;  ///< samples behind the mean (reported only)
-};
-
-/// How the covariance is scaled.
-enum class CovarianceScaling {
-  /// Trust the poses' σ unless the fit's χ² rejects them (χ² above its 99 %
-  /// quantile for the degrees of freedom): then scale by χ²/dof. Honest when
-  /// the σ are right and safe when they are too small (model error).
-  kAuto,
-  /// Always trust the poses' σ (covariance = (JᵀJ)⁻¹ of the weighted problem).
-  kMeasuredNoise,
-  /// Always scale by the reduced χ² (needs more poses than parameters).
-  kResidualScatter,
 };
 
 struct GravityNormOptions {

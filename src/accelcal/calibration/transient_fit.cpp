@@ -1,5 +1,7 @@
 #include "accelcal/calibration/transient_fit.hpp"
 
+#include "accelcal/calibration/impl/ceres_solve.hpp"
+
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
 #include <unsupported/Eigen/FFT>
@@ -263,18 +265,8 @@ std::unique_ptr<CeresFit> run_ceres(const Eigen::VectorXd& tau, const Eigen::Mat
     p[2] = base_offset[a] + start.coef(0, a);
     f.problem->AddResidualBlock(new AxisCost(tau, x.col(a)), nullptr, f.shared, p.data());
   }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = max_iterations;
-  so.function_tolerance = 1e-12;
-  so.gradient_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-12;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  so.num_threads = 1;
   ceres::Solver::Summary summary;
-  ceres::Solve(so, f.problem.get(), &summary);
-  f.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
+  f.converged = impl::solve_quietly(f.problem.get(), max_iterations, 1e-12, &summary);
   f.cost = summary.final_cost;
   return fp;
 }

@@ -1,0 +1,797 @@
+#include "accelcal/calibration/known_orientation.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/jet.h>
+#include <ceres/rotation.h>
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <numeric>
+#include <utility>
+
+#include "accelcal/axis1_calibration.hpp"
+#include "accelcal/axis2_calibration.hpp"
+#include "accelcal/axis3_calibration.hpp"
+#include "accelcal/calibration/impl/ceres_solve.hpp"
+
+namespace accelcal::calibration {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// One pose as the engine sees it, in units of gravity: up to three channels
+// and the fixture's known value (an angle, or the ideal reading u).
+struct PoseData {
+  std::array<double, 3> obs{};
+  std::array<double, 3> sigma{{1.0, 1.0, 1.0}};
+  std::array<double, 3> known{};
+  double dt = 0.0;  // temperature − reference, °C
+  std::size_t samples = 0;
+};
+
+// How a parameter is judged (dilution, target): a bias in g, a sensitivity
+// relative to itself, an angle in rad, a temperature coefficient in g/°C.
+enum class Kind { kBias, kScale, kAngle, kTemp };
+
+// --- The three models ----------------------------------------------------------
+
+struct Model1 {
+  static constexpr int kD = 1, kP = 2, kK = 1;
+  template <typename T>
+  static void predict(const T* p, const T* nu, const double* known, T* out) {
+    using std::cos;
+    out[0] = p[0] * cos(T(known[0]) + nu[0]) + p[1];
+  }
+  static std::vector<std::string> names() { return {"a", "b"}; }
+  static Kind kind(int j) { return j == 0 ? Kind::kScale : Kind::kBias; }
+  static bool in_reading_unit(int) { return true; }
+  static double reference(int j, const double* p) { return j == 0 ? std::abs(p[0]) : 1.0; }
+  static bool start(const std::vector<PoseData>& d, double* p) {
+    Axis1LeastSquares<double> ls;
+    for (const PoseData& x : d) (void)ls.add(x.known[0], x.obs[0]);
+    const Result<Axis1Fit<double>> f = ls.solve();
+    if (!f.ok()) return false;
+    p[0] = f->params.a;
+    p[1] = f->params.b;
+    return true;
+  }
+  static void fallback(double* p) {
+    p[0] = 1.0;
+    p[1] = 0.0;
+  }
+  static std::vector<std::pair<PoseData, std::string>> candidates() {
+    std::vector<std::pair<PoseData, std::string>> out;
+    for (int deg = 0; deg < 360; deg += 30) {
+      PoseData d;
+      d.known[0] = deg * kDeg;
+      out.emplace_back(d, "angle = " + std::to_string(deg) + " deg");
+    }
+    return out;
+  }
+  static std::string advice() {
+    return "at least 2 distinct angles are needed; the axis up (angle 0) and down (angle 180) "
+           "determine both";
+  }
+};
+
+struct Model2 {
+  static constexpr int kD = 2, kP = 6, kK = 1;
+  template <typename T>
+  static void predict(const T* p, const T* nu, const double* known, T* out) {
+    using std::cos;
+    using std::sin;
+    const T phi = T(known[0]) + nu[0];
+    out[0] = -p[0] * sin(phi + p[2]) + p[1];
+    out[1] = p[3] * cos(phi + p[5]) + p[4];
+  }
+  static std::vector<std::string> names() { return {"a_x", "b_x", "alpha", "a_z", "b_z", "beta"}; }
+  static Kind kind(int j) {
+    return j == 0 || j == 3 ? Kind::kScale : (j == 1 || j == 4 ? Kind::kBias : Kind::kAngle);
+  }
+  static bool in_reading_unit(int j) { return kind(j) != Kind::kAngle; }
+  static double reference(int j, const double* p) {
+    return kind(j) == Kind::kScale ? std::abs(p[j]) : 1.0;
+  }
+  static bool start(const std::vector<PoseData>& d, double* p) {
+    Axis2LeastSquares<double> ls;
+    for (const PoseData& x : d) (void)ls.add(x.known[0], x.obs[0], x.obs[1]);
+    const Result<Axis2Fit<double>> f = ls.solve();
+    if (!f.ok()) return false;
+    const Axis2Params<double>& v = f->params;
+    const double q[6] = {v.a_x, v.b_x, v.alpha, v.a_z, v.b_z, v.beta};
+    std::copy(q, q + 6, p);
+    return true;
+  }
+  static void fallback(double* p) {
+    const double q[6] = {1.0, 0.0, 0.0, 1.0, 0.0, 0.0};
+    std::copy(q, q + 6, p);
+  }
+  static std::vector<std::pair<PoseData, std::string>> candidates() {
+    std::vector<std::pair<PoseData, std::string>> out;
+    for (int deg = 0; deg < 360; deg += 30) {
+      PoseData d;
+      d.known[0] = deg * kDeg;
+      out.emplace_back(d, "phi = " + std::to_string(deg) + " deg");
+    }
+    return out;
+  }
+  static std::string advice() {
+    return "at least 3 distinct table angles are needed; phi = 0, 90, 180 and 270 deg determine "
+           "all six";
+  }
+};
+
+struct Model3 {
+  static constexpr int kD = 3, kP = 12, kK = 3;
+  // p: M row-major (9), then b (3); nu: the pose's rotation vector.
+  template <typename T>
+  static void predict(const T* p, const T* nu, const double* known, T* out) {
+    const T u[3] = {T(known[0]), T(known[1]), T(known[2])};
+    T v[3];
+    ceres::AngleAxisRotatePoint(nu, u, v);
+    for (int i = 0; i < 3; ++i) {
+      out[i] = p[3 * i] * v[0] + p[3 * i + 1] * v[1] + p[3 * i + 2] * v[2] + p[9 + i];
+    }
+  }
+  static std::vector<std::string> names() {
+    return {"M_xx", "M_xy", "M_xz", "M_yx", "M_yy", "M_yz",
+            "M_zx", "M_zy", "M_zz", "b_x",  "b_y",  "b_z"};
+  }
+  static Kind kind(int j) {
+    if (j >= 9) return Kind::kBias;
+    return j % 4 == 0 ? Kind::kScale : Kind::kAngle;  // off-diagonal: ≈ angle × scale
+  }
+  static bool in_reading_unit(int) { return true; }  // M and b both scale with gravity
+  static double reference(int j, const double* p) {
+    if (j >= 9) return 1.0;
+    const int row = j / 3;
+    return std::sqrt(p[3 * row] * p[3 * row] + p[3 * row + 1] * p[3 * row + 1] +
+                     p[3 * row + 2] * p[3 * row + 2]);
+  }
+  static bool start(const std::vector<PoseData>& d, double* p) {
+    Axis3LeastSquares<double> ls;
+    for (const PoseData& x : d) {
+      (void)ls.add(Eigen::Vector3d(x.known[0], x.known[1], x.known[2]),
+                   Eigen::Vector3d(x.obs[0], x.obs[1], x.obs[2]));
+    }
+    const Result<Axis3Fit<double>> f = ls.solve();
+    if (!f.ok()) return false;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) p[3 * i + j] = f->params.M(i, j);
+      p[9 + i] = f->params.b[i];
+    }
+    return true;
+  }
+  static void fallback(double* p) {
+    std::fill(p, p + kP, 0.0);
+    p[0] = p[4] = p[8] = 1.0;
+  }
+  static std::vector<std::pair<PoseData, std::string>> candidates() {
+    std::vector<std::pair<PoseData, std::string>> out;
+    for (const OrientationCandidate& c : cube_orientations()) {
+      PoseData d;
+      for (int i = 0; i < 3; ++i) d.known[static_cast<std::size_t>(i)] = c.u[i];
+      out.emplace_back(d, c.name);
+    }
+    return out;
+  }
+  static std::string advice() {
+    return "at least 4 orientations not all in one plane are needed; each axis up and down "
+           "(six faces) determines all twelve";
+  }
+};
+
+// --- Ceres pieces ------------------------------------------------------------------
+
+template <class Model>
+struct PoseCost {
+  explicit PoseCost(const PoseData& d) : d_(d) {}
+  template <typename T>
+  bool operator()(const T* p, const T* k, const T* nu, T* res) const {
+    T pred[Model::kD];
+    Model::predict(p, nu, d_.known.data(), pred);
+    for (std::size_t c = 0; c < static_cast<std::size_t>(Model::kD); ++c) {
+      res[c] = (pred[c] + k[c] * T(d_.dt) - T(d_.obs[c])) / T(d_.sigma[c]);
+    }
+    return true;
+  }
+  PoseData d_;
+};
+
+template <int K>
+struct PriorCost {
+  explicit PriorCost(double sigma) : inv_(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* nu, T* res) const {
+    for (int i = 0; i < K; ++i) res[i] = nu[i] * T(inv_);
+    return true;
+  }
+  double inv_;
+};
+
+// The estimated quantities; not movable (a Ceres problem points into them).
+template <class Model>
+struct State {
+  State() = default;
+  State(const State&) = delete;
+  State& operator=(const State&) = delete;
+  std::array<double, Model::kP> p{};
+  std::array<double, Model::kD> k{};
+  std::vector<std::array<double, Model::kK>> nu;  // per input pose
+  std::unique_ptr<ceres::LossFunction> loss;
+  std::unique_ptr<ceres::Problem> problem;
+  bool converged = false;
+};
+
+enum class Loss { kCauchy, kHuber };
+
+struct Settings {
+  bool fit_temperature = false;
+  double prior_sigma = 0.0;  // rad; 0: no nuisance
+  double max_dilution = 100.0;
+  double outlier_k = 5.0, cauchy_scale = 3.0, huber_k = 3.0;
+  int max_iterations = 100;
+  CovarianceScaling scaling = CovarianceScaling::kAuto;
+  UncertaintyTarget target;
+};
+
+template <class Model>
+std::array<double, Model::kD> residual(const State<Model>& s, const PoseData& d, std::size_t i) {
+  std::array<double, Model::kD> r{};
+  PoseCost<Model> cost(d);
+  cost(s.p.data(), s.k.data(), s.nu[i].data(), r.data());
+  return r;
+}
+
+template <class Model>
+std::unique_ptr<State<Model>> solve(const State<Model>& from, const std::vector<PoseData>& d,
+                                    const std::vector<std::size_t>& used, Loss loss,
+                                    double loss_scale, const Settings& set) {
+  auto s = std::make_unique<State<Model>>();
+  s->p = from.p;
+  s->k = from.k;
+  s->nu = from.nu;
+  if (loss == Loss::kCauchy) s->loss = std::make_unique<ceres::CauchyLoss>(loss_scale);
+  if (loss == Loss::kHuber) s->loss = std::make_unique<ceres::HuberLoss>(loss_scale);
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  s->problem = std::make_unique<ceres::Problem>(po);
+  for (std::size_t i : used) {
+    s->problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PoseCost<Model>, Model::kD, Model::kP, Model::kD,
+                                        Model::kK>(new PoseCost<Model>(d[i])),
+        s->loss.get(), s->p.data(), s->k.data(), s->nu[i].data());
+    if (set.prior_sigma > 0.0) {
+      s->problem->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<PriorCost<Model::kK>, Model::kK, Model::kK>(
+              new PriorCost<Model::kK>(set.prior_sigma)),
+          nullptr, s->nu[i].data());
+    } else {
+      s->problem->SetParameterBlockConstant(s->nu[i].data());
+    }
+  }
+  if (!set.fit_temperature) s->problem->SetParameterBlockConstant(s->k.data());
+  ceres::Solver::Summary summary;
+  s->converged = impl::solve_quietly(s->problem.get(), set.max_iterations, 1e-14, &summary);
+  return s;
+}
+
+// σ-normalised Jacobian rows of one pose with respect to (p, k), δ = 0.
+template <class Model>
+Eigen::MatrixXd jacobian(const double* p, const PoseData& d, bool with_temperature) {
+  constexpr int kN = Model::kP + Model::kD;
+  using J = ceres::Jet<double, kN>;
+  J pj[Model::kP], kj[Model::kD], nj[Model::kK], out[Model::kD];
+  for (int j = 0; j < Model::kP; ++j) pj[j] = J(p[j], j);
+  for (int c = 0; c < Model::kD; ++c) kj[c] = J(0.0, Model::kP + c);
+  for (int c = 0; c < Model::kK; ++c) nj[c] = J(0.0);
+  PoseCost<Model> cost(d);
+  cost(pj, kj, nj, out);
+  const int cols = with_temperature ? kN : Model::kP;
+  Eigen::MatrixXd m(Model::kD, cols);
+  for (int c = 0; c < Model::kD; ++c) m.row(c) = out[c].v.head(cols).transpose();
+  return m;
+}
+
+template <class Model>
+Eigen::MatrixXd information(const double* p, const std::vector<PoseData>& d,
+                            const std::vector<std::size_t>& used, bool with_temperature) {
+  const int n = Model::kP + (with_temperature ? Model::kD : 0);
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  for (std::size_t i : used) {
+    const Eigen::MatrixXd j = jacobian<Model>(p, d[i], with_temperature);
+    a.noalias() += j.transpose() * j;
+  }
+  return a;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i > 0 ? ", " : "") + v[i];
+  return s;
+}
+
+template <class Model>
+std::vector<std::string> parameter_names(bool with_temperature) {
+  std::vector<std::string> names = Model::names();
+  if (with_temperature) {
+    static const char* const kX[3] = {"k_x", "k_y", "k_z"};
+    static const char* const kXZ[2] = {"k_x", "k_z"};
+    for (int c = 0; c < Model::kD; ++c) {
+      names.push_back(Model::kD == 1 ? "k" : (Model::kD == 2 ? kXZ[c] : kX[c]));
+    }
+  }
+  return names;
+}
+
+// Diagnostics at p for the poses `used`; true when every parameter is
+// determined. Dilution is computed with unit pose noise (the geometry alone).
+template <class Model>
+bool diagnose(const double* p, const std::vector<PoseData>& d, const std::vector<std::size_t>& used,
+              const Settings& set, KnownOrientationDiagnostics* diag) {
+  const bool temp = set.fit_temperature;
+  std::vector<PoseData> unit(d.size());
+  double typical_sigma = 0.0;
+  {
+    std::vector<double> s;
+    for (std::size_t i : used) {
+      for (int c = 0; c < Model::kD; ++c) s.push_back(d[i].sigma[static_cast<std::size_t>(c)]);
+    }
+    if (!s.empty()) {
+      std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(s.size() / 2), s.end());
+      typical_sigma = s[s.size() / 2];
+    }
+  }
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    unit[i] = d[i];
+    unit[i].sigma = {1.0, 1.0, 1.0};
+  }
+  const Eigen::MatrixXd info = information<Model>(p, unit, used, temp);
+  const auto n = info.rows();
+  diag->names = parameter_names<Model>(temp);
+  const Eigen::VectorXd sig =
+      predicted_sigma(info, Eigen::MatrixXd::Identity(n, n));  // per unit noise
+  diag->dilution.resize(n);
+  const double poses = std::max<double>(1.0, static_cast<double>(used.size()));
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const int jj = static_cast<int>(j);
+    const double ref = jj < Model::kP ? Model::reference(jj, p) : 1.0;
+    diag->dilution[j] = sig[j] * std::sqrt(poses) / std::max(ref, 1e-300);
+  }
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
+    return diag->dilution[a] > diag->dilution[b];
+  });
+  diag->worst_determined.clear();
+  // The parameters carrying the weak direction, not every one it leaks into.
+  const double cut = std::max(set.max_dilution, 0.01 * diag->dilution.maxCoeff());
+  for (Eigen::Index j : order) {
+    if (diag->dilution[j] > cut) diag->worst_determined.push_back(diag->names[std::size_t(j)]);
+  }
+  const bool determined = diag->worst_determined.empty();
+  if (determined) {
+    for (std::size_t k = 0; k < std::min<std::size_t>(3, order.size()); ++k) {
+      diag->worst_determined.push_back(diag->names[static_cast<std::size_t>(order[k])]);
+    }
+  }
+
+  // Guidance: candidate poses at the poses' typical noise.
+  const double s0 = typical_sigma > 0.0 ? typical_sigma : 1.0;
+  const auto cands = Model::candidates();
+  std::vector<Eigen::MatrixXd> blocks;
+  for (const auto& c : cands) blocks.push_back(jacobian<Model>(p, c.first, temp) / s0);
+  const Eigen::MatrixXd info_noise = info / (s0 * s0);
+  diag->suggested_orientations.clear();
+  for (std::size_t i : d_optimal_sequence(info_noise, blocks, 3, true)) {
+    diag->suggested_orientations.push_back(cands[i].second);
+  }
+  Eigen::VectorXd target(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const int jj = static_cast<int>(j);
+    const Kind kind = jj < Model::kP ? Model::kind(jj) : Kind::kTemp;
+    const double ref = jj < Model::kP ? Model::reference(jj, p) : 1.0;
+    switch (kind) {
+      case Kind::kBias: target[j] = set.target.bias_g; break;
+      case Kind::kScale: target[j] = set.target.scale * ref; break;
+      case Kind::kAngle: target[j] = set.target.angle_rad * ref; break;
+      case Kind::kTemp: target[j] = std::numeric_limits<double>::infinity(); break;
+    }
+  }
+  diag->poses_to_target =
+      typical_sigma > 0.0
+          ? poses_to_target(info_noise, blocks, Eigen::MatrixXd::Identity(n, n), target, 100)
+          : 0;
+  diag->message.clear();
+  return determined;
+}
+
+// What the engine hands back to the model-specific wrappers.
+template <class Model>
+struct EngineResult {
+  std::array<double, Model::kP> p{};
+  std::array<double, Model::kD> k{};
+  KnownOrientationFit fit;
+};
+
+template <class Model>
+Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& set,
+                                const char* what, KnownOrientationDiagnostics* diagnostics) {
+  const std::size_t n = d.size();
+  KnownOrientationDiagnostics diag;
+  // Status messages are static (the core's Status holds a literal); the
+  // detail goes to the diagnostics.
+  const auto fail = [&](StatusCode code, const char* status_text,
+                        const std::string& detail) -> Result<EngineResult<Model>> {
+    if (diag.message.empty()) diag.message = std::string(what) + ": " + detail;
+    if (diagnostics != nullptr) *diagnostics = diag;
+    return Status(code, status_text);
+  };
+  const int params = Model::kP + (set.fit_temperature ? Model::kD : 0);
+  std::vector<std::size_t> used(n);
+  std::iota(used.begin(), used.end(), std::size_t{0});
+
+  State<Model> start;
+  start.nu.assign(n, std::array<double, Model::kK>{});
+  const bool started = Model::start(d, start.p.data());
+  if (!started) Model::fallback(start.p.data());
+  const bool determined = diagnose<Model>(start.p.data(), d, used, set, &diag);
+  const auto refuse = [&](const std::vector<std::size_t>& poses_used) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%zu poses", poses_used.size());
+    return fail(StatusCode::kRankDeficient,
+                "known-orientation: the poses leave parameters undetermined",
+                std::string(buf) + " leave " + join(diag.worst_determined) + " undetermined (" +
+                    Model::advice() + "); add poses with " + join(diag.suggested_orientations));
+  };
+  if (!started || !determined || static_cast<int>(n * Model::kD) <= params) return refuse(used);
+
+  // Robust solve on all poses, then drop the poses that stay far off.
+  std::unique_ptr<State<Model>> cur =
+      solve<Model>(start, d, used, Loss::kCauchy, set.cauchy_scale, set);
+  if (!cur->converged)
+    return fail(StatusCode::kNotConverged, "known-orientation: no convergence", "no convergence");
+  std::vector<std::size_t> dropped;
+  double scatter = 1.0;
+  for (int round = 0; round < 3; ++round) {
+    std::vector<double> z;
+    std::vector<double> worst(used.size());
+    for (std::size_t k = 0; k < used.size(); ++k) {
+      const auto r = residual(*cur, d[used[k]], used[k]);
+      worst[k] = 0.0;
+      for (double x : r) {
+        z.push_back(x);
+        worst[k] = std::max(worst[k], std::abs(x));
+      }
+    }
+    scatter = robust_scatter(z, params);
+    std::vector<std::size_t> keep;
+    for (std::size_t k = 0; k < used.size(); ++k) {
+      (worst[k] > set.outlier_k * scatter ? dropped : keep).push_back(used[k]);
+    }
+    if (keep.size() == used.size()) break;
+    used = std::move(keep);
+    if (static_cast<int>(used.size() * Model::kD) <= params) break;
+    cur = solve<Model>(*cur, d, used, Loss::kCauchy, set.cauchy_scale, set);
+    if (!cur->converged)
+      return fail(StatusCode::kNotConverged, "known-orientation: no convergence", "no convergence");
+  }
+  std::sort(dropped.begin(), dropped.end());
+  if (3 * dropped.size() > n) {
+    return fail(StatusCode::kNotConverged, "known-orientation: most poses disagree",
+                "more than a third of the poses disagree with the rest (is the fixture's angle "
+                "column right?)");
+  }
+  if (static_cast<int>(used.size() * Model::kD) <= params ||
+      !diagnose<Model>(cur->p.data(), d, used, set, &diag)) {
+    return refuse(used);
+  }
+
+  // Final solve: Huber, quadratic for every pose that fits.
+  std::unique_ptr<State<Model>> fin =
+      solve<Model>(*cur, d, used, Loss::kHuber, set.huber_k * scatter, set);
+  if (!fin->converged)
+    return fail(StatusCode::kNotConverged, "known-orientation: no convergence", "no convergence");
+  if (!diagnose<Model>(fin->p.data(), d, used, set, &diag)) return refuse(used);
+
+  // Covariance of (p, k) with the δ_i marginalised.
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.num_threads = 1;
+  ceres::Covariance cov(co);
+  std::vector<const double*> blocks = {fin->p.data()};
+  if (set.fit_temperature) blocks.push_back(fin->k.data());
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (std::size_t a = 0; a < blocks.size(); ++a) {
+    for (std::size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
+  }
+  if (!cov.Compute(pairs, fin->problem.get())) {
+    return fail(StatusCode::kRankDeficient, "known-orientation: singular covariance",
+                "the covariance is singular");
+  }
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(params, params);
+  if (!cov.GetCovarianceMatrix(blocks, c.data())) {
+    return fail(StatusCode::kInternal, "known-orientation: covariance block missing",
+                "covariance block missing");
+  }
+
+  EngineResult<Model> out;
+  out.p = fin->p;
+  out.k = fin->k;
+  KnownOrientationFit& f = out.fit;
+  double chi2 = 0.0, ss = 0.0;
+  for (std::size_t i : used) {
+    for (double x : residual(*fin, d[i], i)) chi2 += x * x;
+    if (set.prior_sigma > 0.0) {
+      for (double x : fin->nu[i]) chi2 += (x / set.prior_sigma) * (x / set.prior_sigma);
+    }
+  }
+  f.dof = static_cast<int>(used.size()) * Model::kD - params;
+  f.chi2 = chi2;
+  f.covariance_scale = covariance_factor(set.scaling, chi2, f.dof);
+  f.covariance = f.covariance_scale * Eigen::MatrixXd(c);
+  f.pose_residuals.resize(n);
+  f.pose_errors.resize(n);
+  f.orientation_error.assign(n, Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto r = residual(*fin, d[i], i);
+    double worst = 0.0, e2 = 0.0;
+    for (std::size_t ch = 0; ch < r.size(); ++ch) {
+      worst = std::max(worst, std::abs(r[ch]));
+      e2 += (r[ch] * d[i].sigma[ch]) * (r[ch] * d[i].sigma[ch]);
+    }
+    f.pose_residuals[i] = worst;
+    f.pose_errors[i] = std::sqrt(e2 / static_cast<double>(r.size()));
+    for (int k = 0; k < Model::kK; ++k) f.orientation_error[i][k] = fin->nu[i][std::size_t(k)];
+  }
+  for (std::size_t i : used) {
+    ss += f.pose_errors[i] * f.pose_errors[i];
+    f.samples_used += d[i].samples;
+  }
+  f.residual_rms = std::sqrt(ss / static_cast<double>(used.size()));
+  f.dropped = std::move(dropped);
+  f.poses_used = used.size();
+  f.diagnostics = diag;
+  if (diagnostics != nullptr) *diagnostics = diag;
+  return out;
+}
+
+// --- Input checks shared by the wrappers --------------------------------------------
+
+Status check_options(const KnownOrientationOptions& o) {
+  if (!(o.gravity > 0.0) || !std::isfinite(o.gravity) || !(o.orientation_sigma_deg >= 0.0) ||
+      !std::isfinite(o.orientation_sigma_deg) || !(o.min_temp_span_c > 0.0) ||
+      !(o.outlier_k > 0.0) || !(o.cauchy_scale > 0.0) || !(o.huber_k > 0.0) ||
+      !(o.max_dilution > 0.0) || !(o.min_sigma > 0.0) || !(o.max_iterations > 0)) {
+    return Status(StatusCode::kInvalidArgument,
+                  "known-orientation: gravity must be > 0 and the options in domain");
+  }
+  return Status::Ok();
+}
+
+// Temperatures: decides whether the drift is fitted and makes dt relative to
+// the mean; an error for kOn without temperatures.
+Status prepare_temperature(const KnownOrientationOptions& o, const std::vector<double>& temps,
+                           std::vector<PoseData>& d, bool* fit, double* reference) {
+  bool all = !temps.empty();
+  double lo = 0.0, hi = 0.0, sum = 0.0;
+  for (std::size_t i = 0; i < temps.size(); ++i) {
+    if (!std::isfinite(temps[i])) {
+      all = false;
+      continue;
+    }
+    lo = i == 0 ? temps[i] : std::min(lo, temps[i]);
+    hi = i == 0 ? temps[i] : std::max(hi, temps[i]);
+    sum += temps[i];
+  }
+  if (o.temperature == TemperatureModel::kOn && !all) {
+    return Status(StatusCode::kInvalidArgument,
+                  "known-orientation: temperature terms need every pose's temperature");
+  }
+  *fit = o.temperature == TemperatureModel::kOn ||
+         (o.temperature == TemperatureModel::kAuto && all && hi - lo >= o.min_temp_span_c);
+  *reference = *fit ? sum / static_cast<double>(temps.size()) : 0.0;
+  for (std::size_t i = 0; i < d.size(); ++i) d[i].dt = *fit ? temps[i] - *reference : 0.0;
+  return Status::Ok();
+}
+
+Settings settings_of(const KnownOrientationOptions& o, bool fit_temperature) {
+  Settings s;
+  s.fit_temperature = fit_temperature;
+  s.prior_sigma = o.orientation_sigma_deg * kDeg;
+  s.max_dilution = o.max_dilution;
+  s.outlier_k = o.outlier_k;
+  s.cauchy_scale = o.cauchy_scale;
+  s.huber_k = o.huber_k;
+  s.max_iterations = o.max_iterations;
+  s.scaling = o.covariance_scaling;
+  s.target = o.target;
+  return s;
+}
+
+// Back to the readings' unit: biases, scales and temperature coefficients
+// scale with gravity, angles do not.
+template <class Model>
+void to_unit(double g, bool fit_temperature, EngineResult<Model>& e) {
+  const auto n = e.fit.covariance.rows();
+  Eigen::VectorXd u(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const int jj = static_cast<int>(j);
+    u[j] = jj < Model::kP && !Model::in_reading_unit(jj) ? 1.0 : g;
+  }
+  e.fit.covariance = u.asDiagonal() * e.fit.covariance * u.asDiagonal();
+  for (int j = 0; j < Model::kP; ++j) e.p[std::size_t(j)] *= u[j];
+  TemperatureTerms& t = e.fit.temperature;
+  t.fitted = fit_temperature;
+  t.coefficient = Eigen::VectorXd::Zero(Model::kD);
+  t.coefficient_sigma = Eigen::VectorXd::Zero(Model::kD);
+  if (fit_temperature) {
+    for (int c = 0; c < Model::kD; ++c) {
+      t.coefficient[c] = e.k[std::size_t(c)] * g;
+      t.coefficient_sigma[c] =
+          std::sqrt(std::max(0.0, e.fit.covariance(Model::kP + c, Model::kP + c)));
+    }
+  }
+}
+
+double sigma_of(const Eigen::MatrixXd& cov, int j) {
+  return std::sqrt(std::max(0.0, cov(j, j)));
+}
+
+}  // namespace
+
+Result<Axis1KnownResult> calibrate_axis1_known(const std::vector<KnownPose1>& poses,
+                                               const KnownOrientationOptions& options,
+                                               KnownOrientationDiagnostics* diagnostics) {
+  const char* what = "1-axis known-orientation";
+  if (Status st = check_options(options); !st.ok()) return st;
+  const double g = options.gravity;
+  std::vector<PoseData> d(poses.size());
+  std::vector<double> temps(poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const KnownPose1& p = poses[i];
+    if (!std::isfinite(p.angle) || !std::isfinite(p.mean) || !std::isfinite(p.mean_sigma) ||
+        p.mean_sigma < 0.0) {
+      return Status(StatusCode::kInvalidArgument,
+                    "known-orientation: a non-finite value or a negative sigma");
+    }
+    d[i].known[0] = p.angle;
+    d[i].obs[0] = p.mean / g;
+    d[i].sigma[0] = std::max(options.min_sigma, p.mean_sigma / g);
+    d[i].samples = p.samples;
+    temps[i] = p.temp_c;
+  }
+  bool fit_t = false;
+  double t_ref = 0.0;
+  if (Status st = prepare_temperature(options, temps, d, &fit_t, &t_ref); !st.ok()) return st;
+  Result<EngineResult<Model1>> e = run<Model1>(d, settings_of(options, fit_t), what, diagnostics);
+  if (!e.ok()) return e.status();
+  to_unit(g, fit_t, *e);
+  Axis1KnownResult r;
+  static_cast<KnownOrientationFit&>(r) = std::move(e->fit);
+  r.temperature.reference_c = t_ref;
+  r.params = {e->p[0], e->p[1]};
+  r.sigma = {sigma_of(r.covariance, 0), sigma_of(r.covariance, 1)};
+  return r;
+}
+
+Result<Axis2KnownResult> calibrate_axis2_known(const std::vector<KnownPose2>& poses,
+                                               const KnownOrientationOptions& options,
+                                               KnownOrientationDiagnostics* diagnostics) {
+  const char* what = "2-axis known-orientation";
+  if (Status st = check_options(options); !st.ok()) return st;
+  const double g = options.gravity;
+  std::vector<PoseData> d(poses.size());
+  std::vector<double> temps(poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const KnownPose2& p = poses[i];
+    const double v[5] = {p.phi, p.x, p.z, p.x_sigma, p.z_sigma};
+    if (!std::all_of(v, v + 5, [](double x) { return std::isfinite(x); }) || p.x_sigma < 0.0 ||
+        p.z_sigma < 0.0) {
+      return Status(StatusCode::kInvalidArgument,
+                    "known-orientation: a non-finite value or a negative sigma");
+    }
+    d[i].known[0] = p.phi;
+    d[i].obs = {p.x / g, p.z / g, 0.0};
+    d[i].sigma = {std::max(options.min_sigma, p.x_sigma / g),
+                  std::max(options.min_sigma, p.z_sigma / g), 1.0};
+    d[i].samples = p.samples;
+    temps[i] = p.temp_c;
+  }
+  bool fit_t = false;
+  double t_ref = 0.0;
+  if (Status st = prepare_temperature(options, temps, d, &fit_t, &t_ref); !st.ok()) return st;
+  Result<EngineResult<Model2>> e = run<Model2>(d, settings_of(options, fit_t), what, diagnostics);
+  if (!e.ok()) return e.status();
+  to_unit(g, fit_t, *e);
+  Axis2KnownResult r;
+  static_cast<KnownOrientationFit&>(r) = std::move(e->fit);
+  r.temperature.reference_c = t_ref;
+  const auto wrap = [](double a) { return std::remainder(a, 2.0 * kPi); };
+  r.params = {e->p[0], e->p[1], wrap(e->p[2]), e->p[3], e->p[4], wrap(e->p[5])};
+  r.sigma = {sigma_of(r.covariance, 0), sigma_of(r.covariance, 1), sigma_of(r.covariance, 2),
+             sigma_of(r.covariance, 3), sigma_of(r.covariance, 4), sigma_of(r.covariance, 5)};
+  return r;
+}
+
+Result<Axis3KnownResult> calibrate_axis3_known(const std::vector<KnownPose3>& poses,
+                                               const KnownOrientationOptions& options,
+                                               KnownOrientationDiagnostics* diagnostics) {
+  const char* what = "3-axis known-orientation";
+  if (Status st = check_options(options); !st.ok()) return st;
+  const double g = options.gravity;
+  std::vector<PoseData> d(poses.size());
+  std::vector<double> temps(poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const KnownPose3& p = poses[i];
+    if (!p.ref.allFinite() || !p.mean.allFinite() || !p.mean_sigma.allFinite() ||
+        (p.mean_sigma.array() < 0.0).any() || !(p.ref.norm() > 0.0)) {
+      return Status(StatusCode::kInvalidArgument,
+                    "known-orientation: a non-finite value, a negative sigma or a zero ref");
+    }
+    // The fixture's ideal reading is a direction: a ref that is not quite unit
+    // (rounded in a CSV) must not rescale M.
+    const Eigen::Vector3d u = p.ref.normalized();
+    for (std::size_t c = 0; c < 3; ++c) {
+      const auto ci = static_cast<Eigen::Index>(c);
+      d[i].known[c] = u[ci];
+      d[i].obs[c] = p.mean[ci] / g;
+      d[i].sigma[c] = std::max(options.min_sigma, p.mean_sigma[ci] / g);
+    }
+    d[i].samples = p.samples;
+    temps[i] = p.temp_c;
+  }
+  bool fit_t = false;
+  double t_ref = 0.0;
+  if (Status st = prepare_temperature(options, temps, d, &fit_t, &t_ref); !st.ok()) return st;
+  Result<EngineResult<Model3>> e = run<Model3>(d, settings_of(options, fit_t), what, diagnostics);
+  if (!e.ok()) return e.status();
+  to_unit(g, fit_t, *e);
+  Axis3KnownResult r;
+  static_cast<KnownOrientationFit&>(r) = std::move(e->fit);
+  r.temperature.reference_c = t_ref;
+  const Eigen::MatrixXd& cov = r.covariance;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      r.params.M(i, j) = e->p[std::size_t(3 * i + j)];
+      r.M_sigma(i, j) = sigma_of(cov, 3 * i + j);
+    }
+    r.params.b[i] = e->p[std::size_t(9 + i)];
+    r.bias_sigma[i] = sigma_of(cov, 9 + i);
+  }
+  // scale_i = ‖row i of M‖: gradient row_i / ‖row_i‖ on that row's block.
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d row = r.params.M.row(i).transpose();
+    r.scale[i] = row.norm();
+    const Eigen::Vector3d grad = row / row.norm();
+    r.scale_sigma[i] = std::sqrt(std::max(0.0, grad.dot(cov.block<3, 3>(3 * i, 3 * i) * grad)));
+  }
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(r.params.M);
+  if (!lu.isInvertible()) {
+    return Status(StatusCode::kRankDeficient, "known-orientation: the fitted M is singular");
+  }
+  r.correction = lu.inverse();
+  // dC = −C·dM·C: ∂C_ab/∂M_kl = −C_ak·C_lb.
+  Eigen::Matrix<double, 9, 9> jc;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) {
+      for (int k = 0; k < 3; ++k) {
+        for (int l = 0; l < 3; ++l) {
+          jc(3 * a + b, 3 * k + l) = -r.correction(a, k) * r.correction(l, b);
+        }
+      }
+    }
+  }
+  const Eigen::Matrix<double, 9, 9> cc = jc * cov.topLeftCorner<9, 9>() * jc.transpose();
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) r.correction_sigma(a, b) = sigma_of(cc, 3 * a + b);
+  }
+  return r;
+}
+
+}  // namespace accelcal::calibration

@@ -1,0 +1,207 @@
+// accelcal::calibration: known-orientation (fixture) calibration, 1, 2 and 3
+// axes, refined by Ceres.
+//
+// The fixture (a dividing head, a rotary table, a cube against a square)
+// gives each pose's ideal reading; the model is the core's:
+//
+//   1 axis:  X = a·cos(α + δ_i) + b                      (study, Case 1)
+//   2 axes:  X = −a_x·sin(φ + δ_i + α) + b_x,
+//            Z =  a_z·cos(φ + δ_i + β) + b_z             (study, Case 2)
+//   3 axes:  r = M·R(δ_i)·u + b                          (r = M·u + b)
+//
+// plus, when the poses' temperatures span enough, a linear bias drift
+// k·(T_i − T_ref) per axis. δ_i is the pose's orientation error, a nuisance
+// parameter with the prior δ_i ~ N(0, orientation_sigma²) when the fixture is
+// imprecise (off by default: δ_i = 0).
+//
+// Method: the core's linear least squares gives the start; Ceres minimises
+// Σ ρ(‖(model_i − mean_i) / σ_i‖²) with σ_i each pose's measured σ of its
+// mean, a Cauchy loss first (a pose that moved barely pulls), drops the poses
+// whose residual stays beyond outlier_k robust σ, and re-solves the rest under
+// a Huber loss. The covariance comes from ceres::Covariance with the δ_i
+// marginalised. Pose sets that leave a parameter undetermined are refused
+// from the conditioning of the problem, naming the parameters and the
+// orientations to add (docs/calibration.md).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "accelcal/axis1.hpp"
+#include "accelcal/axis2.hpp"
+#include "accelcal/axis3.hpp"
+#include "accelcal/calibration/pose_guidance.hpp"
+#include "accelcal/calibration/solver.hpp"
+#include "accelcal/result.hpp"
+
+namespace accelcal::calibration {
+
+/// Whether the bias temperature coefficients are estimated.
+enum class TemperatureModel {
+  kAuto,  ///< when every pose has a temperature and they span min_temp_span_c
+  kOff,
+  kOn,  ///< always (kInvalidArgument when a pose has no temperature)
+};
+
+struct KnownOrientationOptions {
+  /// The local gravity magnitude in the readings' unit (1 for g).
+  double gravity = 1.0;
+  /// Prior 1σ of each pose's orientation error, degrees; 0: the fixture is
+  /// exact. (An error of the fixture's angle, not of the sensor.)
+  double orientation_sigma_deg = 0.0;
+  TemperatureModel temperature = TemperatureModel::kAuto;
+  /// Span of the poses' temperatures, °C, from which kAuto fits the drift.
+  double min_temp_span_c = 10.0;
+  /// Poses whose largest normalised residual exceeds outlier_k · s after the
+  /// robust solve are dropped (s = the robust scatter, ≥ 1).
+  double outlier_k = 5.0;
+  /// Cauchy loss scale of the robust solve, in pose σ.
+  double cauchy_scale = 3.0;
+  /// Huber threshold of the final solve, in s.
+  double huber_k = 3.0;
+  /// Refuse when a parameter's σ would exceed max_dilution times the pose
+  /// noise / √poses (relative to its scale: 1 g for biases, the sensitivity
+  /// for scales, 1 rad for angles); six faces give about 2.5.
+  double max_dilution = 100.0;
+  /// Floor of a pose's σ, as a fraction of gravity.
+  double min_sigma = 1e-6;
+  CovarianceScaling covariance_scaling = CovarianceScaling::kAuto;
+  int max_iterations = 100;
+  /// The uncertainty the pose plan in the diagnostics aims at.
+  UncertaintyTarget target;
+};
+
+/// A pose's temperature, °C; NaN when the recording has none.
+inline constexpr double kNoTemperature = std::numeric_limits<double>::quiet_NaN();
+
+/// One static pose of a 1-axis sensor: the fixture angle α (rad) and the mean
+/// reading X with its 1σ, in the readings' unit.
+struct KnownPose1 {
+  double angle = 0.0;
+  double mean = 0.0;
+  double mean_sigma = 0.0;
+  std::size_t samples = 0;
+  double temp_c = kNoTemperature;
+};
+
+/// One static pose of a 2-axis sensor: the table angle φ (rad) and the mean
+/// readings X, Z with their 1σ.
+struct KnownPose2 {
+  double phi = 0.0;
+  double x = 0.0, z = 0.0;
+  double x_sigma = 0.0, z_sigma = 0.0;
+  std::size_t samples = 0;
+  double temp_c = kNoTemperature;
+};
+
+/// One static pose of a 3-axis sensor: the ideal reading u (unit vector, the
+/// gravity reaction in the fixture's frame: +z up reads (0, 0, 1)) and the
+/// mean reading with its per-axis 1σ.
+struct KnownPose3 {
+  Eigen::Vector3d ref = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Vector3d mean_sigma = Eigen::Vector3d::Zero();
+  std::size_t samples = 0;
+  double temp_c = kNoTemperature;
+};
+
+/// The bias drift b(T) = b + coefficient·(T − reference_c), readings' unit
+/// per °C; `fitted` false (and the rest zero) when not estimated.
+struct TemperatureTerms {
+  bool fitted = false;
+  double reference_c = 0.0;  ///< mean temperature of the used poses
+  Eigen::VectorXd coefficient;
+  Eigen::VectorXd coefficient_sigma;
+};
+
+/// How well the poses determine the parameters; filled on success and on a
+/// kRankDeficient refusal.
+struct KnownOrientationDiagnostics {
+  /// The estimated parameters' names, in the order of `dilution` and of the
+  /// result's `covariance` (e.g. M_xx … M_zz, b_x, b_y, b_z, then k_x …).
+  std::vector<std::string> names;
+  /// Per parameter: σ per unit pose noise × √poses, relative to its scale.
+  Eigen::VectorXd dilution;
+  /// On refusal the undetermined parameters, worst first; otherwise the
+  /// three worst-determined.
+  std::vector<std::string> worst_determined;
+  /// The next orientations that would most reduce the uncertainty
+  /// (D-optimal), best first: "-z up" for 3 axes, "phi = 90 deg" for 2,
+  /// "angle = 90 deg" for 1.
+  std::vector<std::string> suggested_orientations;
+  /// Further D-optimal poses (at the poses' median noise) until every
+  /// parameter meets options.target: 0 when it already does, −1 when more
+  /// than 100 would be needed.
+  int poses_to_target = -1;
+  std::string message;  ///< why it was refused (empty on success)
+};
+
+/// What every known-orientation fit reports besides its model.
+struct KnownOrientationFit {
+  /// Covariance of the estimated parameters (diagnostics.names order), in
+  /// the readings' unit (angles in rad, temperature coefficients per °C).
+  Eigen::MatrixXd covariance;
+  TemperatureTerms temperature;
+  double residual_rms = 0.0;  ///< RMS over the used poses' channels, in g
+  double chi2 = 0.0;          ///< Σ (residual / σ)² over the used poses
+  int dof = 0;                ///< residuals − parameters
+  double covariance_scale = 1.0;
+  /// Per input pose (dropped ones too): the largest |residual| / σ of its
+  /// channels at the solution.
+  std::vector<double> pose_residuals;
+  /// Per input pose: the RMS of its channels' residuals, in g.
+  std::vector<double> pose_errors;
+  /// Per input pose: the fitted orientation error δ_i (rad; the rotation
+  /// vector for 3 axes); zero when orientation_sigma_deg is 0.
+  std::vector<Eigen::Vector3d> orientation_error;
+  std::vector<std::size_t> dropped;  ///< dropped (moved) poses, ascending
+  std::size_t poses_used = 0;
+  std::size_t samples_used = 0;
+  KnownOrientationDiagnostics diagnostics;
+};
+
+struct Axis1KnownResult : KnownOrientationFit {
+  Axis1Params<double> params{};  ///< a, b (readings' unit)
+  Axis1Params<double> sigma{};
+};
+
+struct Axis2KnownResult : KnownOrientationFit {
+  Axis2Params<double> params{};  ///< angles in rad
+  Axis2Params<double> sigma{};
+};
+
+struct Axis3KnownResult : KnownOrientationFit {
+  Axis3Params<double> params;  ///< r = M·u + b in the fixture's frame
+  Eigen::Matrix3d M_sigma = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d bias_sigma = Eigen::Vector3d::Zero();
+  Eigen::Vector3d scale = Eigen::Vector3d::Zero();  ///< ‖row i of M‖
+  Eigen::Vector3d scale_sigma = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d correction = Eigen::Matrix3d::Identity();  ///< M⁻¹
+  Eigen::Matrix3d correction_sigma = Eigen::Matrix3d::Zero();
+};
+
+/// Each calibrator returns:
+///  - kInvalidArgument: gravity not > 0, a non-finite value, a negative σ, a
+///    zero `ref` (3 axes), options out of domain, or kOn without temperatures;
+///  - kRankDeficient: too few poses (2 for 1 axis, 3 angles for 2, 4 poses
+///    not in one plane for 3, more with temperature), poses that leave a
+///    parameter undetermined, or too few left after dropping outliers; the
+///    diagnostics (when given) name the parameters and the orientations to add;
+///  - kNotConverged: Ceres did not converge, or more than a third of the
+///    poses disagree with the rest;
+///  - otherwise the calibration (its diagnostics are copied to `diagnostics`).
+Result<Axis1KnownResult> calibrate_axis1_known(const std::vector<KnownPose1>& poses,
+                                               const KnownOrientationOptions& options = {},
+                                               KnownOrientationDiagnostics* diagnostics = nullptr);
+Result<Axis2KnownResult> calibrate_axis2_known(const std::vector<KnownPose2>& poses,
+                                               const KnownOrientationOptions& options = {},
+                                               KnownOrientationDiagnostics* diagnostics = nullptr);
+Result<Axis3KnownResult> calibrate_axis3_known(const std::vector<KnownPose3>& poses,
+                                               const KnownOrientationOptions& options = {},
+                                               KnownOrientationDiagnostics* diagnostics = nullptr);
+
+}  // namespace accelcal::calibration

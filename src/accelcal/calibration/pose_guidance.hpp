@@ -1,0 +1,59 @@
+// accelcal::calibration: which orientation to add next, and how many more
+// poses a target uncertainty needs — model-agnostic experiment design.
+//
+// A calibrator linearises its problem: the information matrix A = JᵀJ of the
+// poses so far (residuals divided by their σ) and, for each candidate
+// orientation, the rows J_c a new pose there would add. The D-optimal
+// candidate maximises det(A + J_cᵀJ_c), i.e. it shrinks the volume of the
+// parameters' confidence ellipsoid most; by the determinant lemma the gain is
+// log det(I + J_c A⁻¹ J_cᵀ). The criterion does not depend on how the
+// parameters are scaled or combined, so it ranks the same for bias, scale and
+// angles alike. (A null direction of A — an undetermined parameter — is
+// regularised by a tiny ridge, so a candidate that fixes it wins by far.)
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace accelcal::calibration {
+
+/// Target 1σ of a calibration, used to estimate how many poses are left.
+struct UncertaintyTarget {
+  double bias_g = 0.5e-3;     ///< biases, in g
+  double scale = 0.5e-3;      ///< sensitivities, relative (0.05 %)
+  double angle_rad = 0.5e-3;  ///< misalignment angles, rad (≈ 0.03°)
+};
+
+/// A named orientation of a 3-axis device.
+struct OrientationCandidate {
+  Eigen::Vector3d u;  ///< the ideal reading (gravity reaction), unit vector
+  std::string name;   ///< e.g. "+z up", "-x+y up", "+x-y+z up"
+};
+
+/// The 26 orientations with a face, an edge or a corner of a cube up: easy to
+/// set by hand against a box, and together they cover the sphere evenly.
+const std::vector<OrientationCandidate>& cube_orientations();
+
+/// The greedy D-optimal sequence of `count` candidates (indices into
+/// `candidates`, each a D×P block of σ-normalised Jacobian rows), each chosen
+/// given the ones before it. With `distinct` each candidate is used at most
+/// once (a list to show a user); otherwise the best may repeat (a plan).
+std::vector<std::size_t> d_optimal_sequence(const Eigen::MatrixXd& information,
+                                            const std::vector<Eigen::MatrixXd>& candidates,
+                                            std::size_t count, bool distinct);
+
+/// 1σ of the reported parameters g(θ) (G = ∂g/∂θ, R×P) under `information`.
+Eigen::VectorXd predicted_sigma(const Eigen::MatrixXd& information, const Eigen::MatrixXd& g);
+
+/// How many further D-optimal poses bring every reported parameter's σ to
+/// its target (0 when already there), or −1 when `max_poses` are not enough.
+/// `sequence` (when given) receives the candidates chosen.
+int poses_to_target(const Eigen::MatrixXd& information,
+                    const std::vector<Eigen::MatrixXd>& candidates, const Eigen::MatrixXd& g,
+                    const Eigen::VectorXd& target_sigma, int max_poses,
+                    std::vector<std::size_t>* sequence = nullptr);
+
+}  // namespace accelcal::calibration
