@@ -7,7 +7,6 @@
 #include <Eigen/LU>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -337,19 +336,6 @@ TEST(GravityNorm, RefusesBadInput) {
   // Noiseless poses (σ = 0) work: the σ floor applies.
   for (auto& p : poses) p.mean_sigma.setZero();
   EXPECT_TRUE(calibrate_gravity_norm(poses).ok());
-}
-
-TEST(GravityNorm, SolveTimeOf30Poses) {
-  std::mt19937_64 rng(12);
-  const Truth t = make_truth(rng);
-  const auto poses = simulate(t, random_units(30, rng), 0.002, 100, 1.0, rng);
-  constexpr int kReps = 50;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < kReps; ++i) ASSERT_TRUE(calibrate_gravity_norm(poses).ok());
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
-      kReps;
-  std::printf("gravity-norm, 30 poses: %.3f ms per calibration\n", ms);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "accelcal/calibration/gravity_norm.hpp"
 
 #include "accelcal/calibration/impl/ceres_solve.hpp"
+#include "accelcal/calibration/pose_guidance.hpp"
 
 #include <ceres/ceres.h>
 #include <ceres/jet.h>
@@ -258,76 +259,29 @@ Mat9 information(const Params& p, const std::vector<Eigen::Vector3d>& r) {
   return info;
 }
 
-struct Candidate {
-  Eigen::Vector3d u;
-  std::string name;
-};
-
-// The 26 orientations of a cube's faces, edges and corners, in the calibrated
-// frame (gravity reaction u: "+z up" reads (0, 0, +1) g).
-const std::vector<Candidate>& candidates() {
-  static const std::vector<Candidate> list = [] {
-    std::vector<Candidate> out;
-    const char* axes[3] = {"x", "y", "z"};
-    for (int sx = -1; sx <= 1; ++sx) {
-      for (int sy = -1; sy <= 1; ++sy) {
-        for (int sz = -1; sz <= 1; ++sz) {
-          const int s[3] = {sx, sy, sz};
-          if (sx == 0 && sy == 0 && sz == 0) continue;
-          Candidate c;
-          c.u = Eigen::Vector3d(sx, sy, sz).normalized();
-          for (int k = 0; k < 3; ++k) {
-            if (s[k] != 0) c.name += std::string(s[k] > 0 ? "+" : "-") + axes[k];
-          }
-          c.name += " up";
-          out.push_back(std::move(c));
-        }
-      }
-    }
-    return out;
-  }();
-  return list;
-}
-
-// Greedy A-optimal choice over the candidates: the orientation whose pose
-// most reduces Σ dilution², then the next given that one, up to `count`.
-// Scored with a ridge-regularised LDLT (a null direction costs ~10¹⁴), which is
-// ten times cheaper than the eigen decomposition and ranks the same.
-std::vector<std::string> suggest(const Params& p, Mat9 info, std::size_t count) {
+// D-optimal next orientations and the poses left to `target`, from the
+// linearisation at p with every future pose at radial noise `sigma` (g).
+void plan(const Params& p, const Mat9& info_unit, double sigma, const UncertaintyTarget& target,
+          GravityNormDiagnostics* diag) {
   const Eigen::Matrix3d m = p.C().inverse();
   const Eigen::Vector3d b = p.bias();
+  std::vector<Eigen::MatrixXd> blocks;
+  for (const OrientationCandidate& c : cube_orientations()) {
+    blocks.emplace_back(jacobian_row(p, m * c.u + b) / sigma);
+  }
+  const Eigen::MatrixXd info = info_unit / (sigma * sigma);
+  diag->suggested_orientations.clear();
+  for (std::size_t i : d_optimal_sequence(info, blocks, 3, true)) {
+    diag->suggested_orientations.push_back(cube_orientations()[i].name);
+  }
   Vec9 value;
   Mat9 g;
   derived_with_jacobian(p, &value, &g);
-  const double mean_scale = (value[3] + value[4] + value[5]) / 3.0;
-  Vec9 w;
-  for (int i = 0; i < kP; ++i) w[i] = 1.0 / (i < 3 ? mean_scale : (i < 6 ? value[i] : 1.0));
-  const Mat9 h = w.asDiagonal() * g;  // derived, made relative
-  std::vector<std::string> out;
-  std::vector<bool> used(candidates().size(), false);
-  for (std::size_t round = 0; round < count; ++round) {
-    double best = std::numeric_limits<double>::infinity();
-    std::size_t best_i = candidates().size();
-    Row9 best_j;
-    for (std::size_t i = 0; i < candidates().size(); ++i) {
-      if (used[i]) continue;
-      const Row9 j = jacobian_row(p, m * candidates()[i].u + b);
-      Mat9 a = info + j.transpose() * j;
-      a.diagonal().array() += 1e-14 * std::max(a.trace(), 1e-300);
-      const Eigen::LDLT<Mat9> ldlt(a);
-      const double score = (h * ldlt.solve(h.transpose())).trace();
-      if (score < best) {
-        best = score;
-        best_i = i;
-        best_j = j;
-      }
-    }
-    if (best_i == candidates().size()) break;
-    used[best_i] = true;
-    info += best_j.transpose() * best_j;
-    out.push_back(candidates()[best_i].name);
+  Eigen::VectorXd t(kP);
+  for (int i = 0; i < kP; ++i) {
+    t[i] = i < 3 ? target.bias_g : (i < 6 ? target.scale * value[i] : target.angle_rad);
   }
-  return out;
+  diag->poses_to_target = poses_to_target(info, blocks, g, t, 100);
 }
 
 std::string join(const std::vector<std::string>& v) {
@@ -342,8 +296,10 @@ std::string join(const std::vector<std::string>& v) {
 // Fills the diagnostics at p from the poses r; true when every parameter is
 // determined (dilution ≤ max_dilution and ≥ 9 poses). Orientations to add are
 // suggested on a refusal, and on success when asked.
-bool diagnose(const Params& p, const std::vector<Eigen::Vector3d>& r, double max_dilution,
-              bool with_suggestions, GravityNormDiagnostics* diag) {
+bool diagnose(const Params& p, const std::vector<Eigen::Vector3d>& r, double sigma,
+              const GravityNormOptions& options, bool with_suggestions,
+              GravityNormDiagnostics* diag) {
+  const double max_dilution = options.max_dilution;
   const Mat9 info = information(p, r);
   const auto poses = static_cast<double>(r.size());
   diag->dilution = dilution_of(p, info, std::max(poses, 1.0));
@@ -369,10 +325,10 @@ bool diagnose(const Params& p, const std::vector<Eigen::Vector3d>& r, double max
   diag->message.clear();
   diag->suggested_orientations.clear();
   if (determined) {
-    if (with_suggestions) diag->suggested_orientations = suggest(p, info, 3);
+    if (with_suggestions) plan(p, info, sigma, options.target, diag);
     return true;
   }
-  diag->suggested_orientations = suggest(p, info, 3);
+  plan(p, info, sigma, options.target, diag);
 
   // Name the layout when it is one of the classic failures.
   const Eigen::Matrix3d c = p.C();
@@ -549,6 +505,12 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   for (std::size_t i = 0; i < n; ++i) r[i] = obs[i].mean;
 
   GravityNormDiagnostics diag;
+  // The median radial σ of the poses: the noise a further pose would have.
+  const auto typical_sigma = [&](const Params& at) {
+    std::vector<double> s(n);
+    for (std::size_t i = 0; i < n; ++i) s[i] = radial_sigma(at, obs[i], options.min_sigma);
+    return median_abs(std::move(s));
+  };
   const auto fail = [&](Status st) -> Result<GravityNormResult> {
     if (diagnostics != nullptr) *diagnostics = diag;
     return st;
@@ -584,7 +546,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
       }
     }
   }
-  if (!diagnose(start, r, options.max_dilution, false, &diag)) {
+  if (!diagnose(start, r, typical_sigma(start), options, false, &diag)) {
     if (n < kGravityNormParams) {
       return fail(Status(StatusCode::kRankDeficient,
                          "gravity-norm: fewer than 9 poses (9 needed, 12 or more recommended)"));
@@ -649,7 +611,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
                        "gravity-norm: more than a third of the poses are outliers"));
   }
   if (used.size() < kGravityNormParams) {
-    diagnose(current, subset(used), options.max_dilution, false, &diag);
+    diagnose(current, subset(used), typical_sigma(current), options, false, &diag);
     return fail(Status(StatusCode::kRankDeficient,
                        "gravity-norm: fewer than 9 poses left after dropping outliers"));
   }
@@ -672,7 +634,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   const Params& p = fit->p;
 
   // 4. Observability at the solution, with the poses actually used.
-  if (!diagnose(p, ru, options.max_dilution, true, &diag)) {
+  if (!diagnose(p, ru, typical_sigma(p), options, true, &diag)) {
     return fail(Status(StatusCode::kRankDeficient,
                        "gravity-norm: the poses leave parameters undetermined"));
   }

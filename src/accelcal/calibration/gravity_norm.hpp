@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "accelcal/axis3.hpp"
+#include "accelcal/calibration/pose_guidance.hpp"
 #include "accelcal/calibration/solver.hpp"
 #include "accelcal/result.hpp"
 #include "accelcal/status.hpp"
@@ -70,6 +71,8 @@ struct GravityNormOptions {
   double min_sigma = 1e-6;
   CovarianceScaling covariance_scaling = CovarianceScaling::kAuto;
   int max_iterations = 100;
+  /// The uncertainty the pose plan in the diagnostics aims at.
+  UncertaintyTarget target;
 };
 
 /// Number of identifiable parameters.
@@ -91,9 +94,13 @@ struct GravityNormDiagnostics {
   /// On refusal: the parameters above max_dilution (and within 100× of the
   /// worst), worst first. Otherwise the three worst-determined.
   std::vector<std::string> worst_determined;
-  /// Orientations that would most reduce the uncertainty, best first, e.g.
+  /// The D-optimal orientations to add next, best first, e.g.
   /// "-z up" (the sensor's −z axis pointing up) or "+x+y up" (between them).
   std::vector<std::string> suggested_orientations;
+  /// Further D-optimal poses (at the poses' median noise) until bias, scale
+  /// and skew all meet GravityNormOptions::target: 0 when they already do,
+  /// −1 when more than 100 would be needed. Set on success.
+  int poses_to_target = -1;
   /// Human-readable reason of a refusal (empty on success).
   std::string message;
 };
