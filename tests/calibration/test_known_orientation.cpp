@@ -167,6 +167,41 @@ TEST(KnownOrientation3, ImpreciseFixtureWithOrientationPrior) {
   EXPECT_GT(std::sqrt(rms / 26.0), 0.1 * kDeg);
 }
 
+// The fixture's error estimated from the data: an exact fixture stays exact;
+// an imprecise one gets a prior near its true error, and σ that cover the
+// truth over repeated calibrations.
+TEST(KnownOrientation3, EstimatesTheFixtureError) {
+  std::mt19937_64 rng(31);
+  const Truth3 t = make_truth3(rng);
+  KnownOrientationOptions o;
+  o.estimate_orientation_sigma = true;
+  const auto exact = calibrate_axis3_known(simulate3(t, cube_refs(), 0.0005, 0.0, rng), o);
+  ASSERT_TRUE(exact.ok()) << exact.status().message();
+  EXPECT_FALSE(exact->orientation_sigma_estimated);
+  EXPECT_EQ(exact->orientation_sigma_deg, 0.0);
+  ZStats z(6);
+  double sum_sigma = 0.0;
+  for (int run = 0; run < 60; ++run) {
+    const auto fit = calibrate_axis3_known(simulate3(t, cube_refs(), 0.0005, 0.3, rng), o);
+    ASSERT_TRUE(fit.ok()) << fit.status().message();
+    ASSERT_TRUE(fit->orientation_sigma_estimated);
+    EXPECT_TRUE(fit->dropped.empty());
+    sum_sigma += fit->orientation_sigma_deg;
+    for (int i = 0; i < 3; ++i) {
+      z.add(std::size_t(i), fit->params.b[i] - t.b[i], fit->bias_sigma[i]);
+      z.add(std::size_t(3 + i), fit->scale[i] - t.M.row(i).norm(), fit->scale_sigma[i]);
+    }
+    ++z.runs;
+  }
+  // Two of the three rotation components move a reading; the estimate is of
+  // the per-axis σ (0.3°), within its sampling spread over 26 poses.
+  EXPECT_NEAR(sum_sigma / 60.0, 0.3, 0.08);
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_GE(z.rms(i), 0.7) << i;  // 60 runs: the RMS is known to about ±10 %
+    EXPECT_LE(z.rms(i), 1.35) << i;
+  }
+}
+
 TEST(KnownOrientation3, FitsTheBiasTemperatureCoefficient) {
   std::mt19937_64 rng(4);
   Truth3 t = make_truth3(rng);

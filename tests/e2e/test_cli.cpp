@@ -180,6 +180,79 @@ TEST_F(Cli, FixtureWithoutPoseColumnIsSegmentedByItself) {
   }
 }
 
+// A 2-axis sensor turned by hand (no phi_deg): the ellipse fit, alpha = 0 by
+// convention, so its beta is the truth's beta − alpha.
+TEST_F(Cli, TwoAxisWithoutAnglesUsesTheEllipse) {
+  ASSERT_EQ(run("simulate --preset study-2axis --out two.csv --seed 4").code, 0);
+  const Outcome r = run("calibrate --input two.csv --out two.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto cal = accelcal::io::read_calibration(path("two.json").string());
+  const auto truth = accelcal::io::read_calibration(path("two.truth.json").string());
+  EXPECT_EQ(cal.method, "gravity-norm");
+  EXPECT_EQ(cal.two.alpha_deg, 0.0);
+  EXPECT_LT(std::abs(cal.two.beta_deg - (truth.two.beta_deg - truth.two.alpha_deg)),
+            4.0 * cal.two.beta_deg_sigma);
+  EXPECT_LT(std::abs(cal.two.a_x - truth.two.a_x), 4.0 * cal.two.a_x_sigma);
+  EXPECT_LT(std::abs(cal.two.b_z - truth.two.b_z), 4.0 * cal.two.b_z_sigma);
+  EXPECT_NE(cal.extra.dump().find("alpha = 0 by convention"), std::string::npos);
+}
+
+// Temperature terms, the fixture's error, the per-sample residuals and the
+// pose guidance, through the tool.
+TEST_F(Cli, KnownOrientationFitsDriftAndWritesResiduals) {
+  ASSERT_EQ(run("simulate --preset mems-3axis --mode fixture --seed 3 --temp-drift 0.2 "
+                "--bias-tc 0.0005 --out tc.csv")
+                .code,
+            0);
+  const Outcome r = run(
+      "calibrate --input tc.csv --out tc.json --truth tc.truth.json --residuals res.csv --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"k_x", "k_y", "k_z"}) {
+    const auto& p = j["parameters"][k];
+    EXPECT_LT(std::abs(p["value"].get<double>() - 0.0005), 4.0 * p["sigma"].get<double>()) << k;
+  }
+  EXPECT_LT(j["max_error_over_sigma"].get<double>(), 4.0);
+  EXPECT_EQ(j["next_orientations"].size(), 3u);
+  EXPECT_GE(j["poses_to_target"].get<int>(), 0);
+  const auto cal = accelcal::io::read_calibration(path("tc.json").string());
+  EXPECT_TRUE(cal.extra["temperature"].contains("bias_per_c"));
+  // The simulator's fixture is off by ~0.05 deg per pose: estimated, not ignored.
+  EXPECT_TRUE(cal.extra["fixture_error_estimated"].get<bool>());
+  EXPECT_GT(cal.extra["fixture_error_prior_deg"].get<double>(), 0.01);
+  EXPECT_LT(cal.extra["fixture_error_prior_deg"].get<double>(), 0.2);
+
+  // One residual row per sample of the used poses, in g.
+  std::ifstream in(path("res.csv"));
+  std::string line;
+  std::getline(in, line);
+  ASSERT_EQ(line.rfind("# ", 0), 0u);
+  std::getline(in, line);
+  EXPECT_EQ(line, "t,pose,res_x,res_y,res_z");
+  long long n = 0;
+  double ss = 0.0;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string cell;
+    for (int col = 0; std::getline(ls, cell, ','); ++col) {
+      if (col >= 2) ss += std::stod(cell) * std::stod(cell);
+    }
+    ++n;
+  }
+  // Every sample of the used poses: those behind the means and the glitches
+  // the robust means ignored (their residuals show them).
+  EXPECT_EQ(n, cal.samples_used + j["glitches_dropped"].get<long long>());
+  const double rms = std::sqrt(ss / (3.0 * static_cast<double>(n)));
+  EXPECT_GT(rms, 0.0005);
+  EXPECT_LT(rms, 0.05);
+
+  // Options out of domain are bad usage.
+  EXPECT_EQ(run("calibrate --input tc.csv --out x.json --fixture-error-deg lots").code, 2);
+  EXPECT_EQ(run("calibrate --input tc.csv --out x.json --temperature maybe").code, 2);
+  EXPECT_EQ(run("calibrate --input tc.csv --out x.json --target-mg 0").code, 2);
+  EXPECT_FALSE(fs::exists(path("x.json")));
+}
+
 // apply: one row per input row, the contract's columns, and calibrated
 // readings that match the fixture's known orientation in the still poses.
 TEST_F(Cli, ApplyWritesTheContractColumnsForEachModel) {
@@ -371,12 +444,30 @@ TEST_F(Cli, UndeterminedIsExit3AndWritesNothing) {
   EXPECT_NE(r.err.find("add poses with"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(path("cal.json")), "keep me");
 
-  // A 2-axis sensor without known angles: gravity fixes no angle.
-  ASSERT_EQ(run("simulate --preset study-2axis --out two.csv --seed 4").code, 0);
-  r = run("calibrate --input two.csv --out two.json");
+  // A 1-axis sensor without known angles: gravity alone fixes nothing.
+  ASSERT_EQ(run("simulate --preset study-1axis --out one.csv --seed 4").code, 0);
+  r = run("calibrate --input one.csv --out one.json");
   EXPECT_EQ(r.code, 3) << r.err;
-  EXPECT_NE(r.err.find("phi_deg"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(path("two.json")));
+  EXPECT_NE(r.err.find("angle_deg"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("one.json")));
+
+  // A 3-axis fixture turned about one axis only: the x column of M is unseen.
+  std::string rows = "t,ax,ay,az,pose,ref_x,ref_y,ref_z\n";
+  for (int p = 0; p < 8; ++p) {
+    const double a = p * 3.14159265358979 / 4.0;
+    for (int k = 0; k < 20; ++k) {
+      const double t = p * 2.0 + k * 0.01, n = ((k * 7) % 5 - 2) * 1e-4;
+      rows += std::to_string(t) + ",0.01," + std::to_string(std::sin(a) + n) + "," +
+              std::to_string(std::cos(a) - n) + "," + std::to_string(p) + ",0," +
+              std::to_string(std::sin(a)) + "," + std::to_string(std::cos(a)) + "\n";
+    }
+  }
+  write("circle.csv", rows);
+  r = run("calibrate --input circle.csv --out circle.json");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("M_xx"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("x up"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("circle.json")));
 
   // Three 3-axis poses (fewer than the 4 the 12 parameters need).
   write("three.csv",

@@ -1,19 +1,26 @@
 // accelcal calibrate: a recording in, a calibration out, with 1σ for every
 // parameter and a plain verdict; exit 3 when the data cannot tell.
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include "accelcal/axis1_calibration.hpp"
-#include "accelcal/axis2_calibration.hpp"
+#include "accelcal/axis2.hpp"
 #include "accelcal/axis3.hpp"
-#include "accelcal/axis3_calibration.hpp"
+#include "accelcal/calibration/axis2_ellipse.hpp"
 #include "accelcal/calibration/gravity_norm.hpp"
+#include "accelcal/calibration/known_orientation.hpp"
 #include "accelcal/io/calibration_json.hpp"
+#include "accelcal/io/csv_writer.hpp"
+#include "accelcal/io/output.hpp"
 #include "accelcal/io/recording.hpp"
 #include "command.hpp"
 #include "poses.hpp"
@@ -32,6 +39,10 @@ struct CalibrateOptions {
   std::string sensor_id;
   std::string truth;
   bool json = false;
+  std::string fixture_error_deg = "auto";
+  std::string temperature = "auto";
+  double target_mg = 0.5;
+  std::string residuals;
 };
 
 // One line of the summary: a parameter, its 1σ and, when known, the truth.
@@ -58,94 +69,255 @@ void add_3axis_rows(const io::Calibration3& c, std::vector<Row>& rows) {
     rows.push_back({std::string("scale_") + names[i], c.scale[i], c.scale_sigma[i]});
 }
 
-io::CalibrationFile calibrate_1axis(const std::vector<PoseEstimate>& poses,
-                                    std::vector<Row>& rows) {
-  Axis1LeastSquares<double> ls;
-  for (const PoseEstimate& p : poses) (void)ls.add(p.known.x() * kDeg, p.mean.x());
-  Axis1Covariance<double> cov;
-  const Result<Axis1Fit<double>> fit = ls.solve(&cov);
-  if (!fit.ok()) {
-    throw ToolError(kExitUndetermined,
-                    std::string("the poses cannot determine a and b (") + fit.status().message() +
-                        "): add poses at angles other than those recorded, e.g. the axis up "
-                        "(angle 0) and down (angle 180)");
-  }
-  const Axis1Params<double> s = axis1_sigma(cov);
-  io::CalibrationFile cal;
-  cal.axes = 1;
-  cal.one = {fit->params.a, fit->params.b, s.a, s.b};
-  cal.residual_rms = fit->residual_rms;
-  rows = {{"a", cal.one.a, cal.one.a_sigma}, {"b", cal.one.b, cal.one.b_sigma}};
-  return cal;
+calibration::UncertaintyTarget target_of(const CalibrateOptions& o) {
+  // One number for every parameter: X mg of bias, X·10⁻³ of scale, X mrad.
+  calibration::UncertaintyTarget t;
+  t.bias_g = o.target_mg * 1e-3;
+  t.scale = o.target_mg * 1e-3;
+  t.angle_rad = o.target_mg * 1e-3;
+  return t;
 }
 
-io::CalibrationFile calibrate_2axis(const std::vector<PoseEstimate>& poses,
-                                    std::vector<Row>& rows) {
-  Axis2LeastSquares<double> ls;
-  for (const PoseEstimate& p : poses) (void)ls.add(p.known.x() * kDeg, p.mean.x(), p.mean.z());
-  Axis2Covariance<double> cov;
-  const Result<Axis2Fit<double>> fit = ls.solve(&cov);
-  if (!fit.ok()) {
-    throw ToolError(kExitUndetermined,
-                    std::string("the poses cannot determine a_x, b_x, alpha, a_z, b_z, beta (") +
-                        fit.status().message() +
-                        "): at least 3 distinct table angles are needed; add phi = 0, 90, 180 "
-                        "and 270 degrees");
-  }
-  const Axis2Params<double> s = axis2_sigma(cov);
-  const Axis2Params<double>& v = fit->params;
+// What the method-specific parts hand to the common output: the rows of the
+// summary, method details for the JSON, guidance, and the per-sample residual.
+struct Outcome {
   io::CalibrationFile cal;
-  cal.axes = 2;
+  std::vector<Row> rows;
+  nlohmann::ordered_json extra = nlohmann::ordered_json::object();
+  std::vector<std::string> suggested;
+  int poses_to_target = -1;
+  std::vector<std::size_t> dropped;
+  /// Per-sample residual columns (in g) and how to compute them for one
+  /// reading of pose `pose` (an index into the poses).
+  std::vector<std::string> residual_columns;
+  std::function<std::vector<double>(std::size_t pose, const Eigen::Vector3d& reading,
+                                    double temp_c)>
+      residual;
+};
+
+double parse_fixture_error(const std::string& s) {
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || end != s.data() + s.size() || !(v >= 0.0) || !std::isfinite(v))
+    throw ToolError(kExitBadInput,
+                    "--fixture-error-deg must be auto or a number >= 0, not '" + s + "'");
+  return v;
+}
+
+calibration::KnownOrientationOptions known_options(const CalibrateOptions& o) {
+  calibration::KnownOrientationOptions k;
+  k.gravity = o.gravity;
+  if (o.fixture_error_deg == "auto") {
+    k.estimate_orientation_sigma = true;
+  } else {
+    k.orientation_sigma_deg = parse_fixture_error(o.fixture_error_deg);
+  }
+  k.temperature = o.temperature == "on"    ? calibration::TemperatureModel::kOn
+                  : o.temperature == "off" ? calibration::TemperatureModel::kOff
+                                           : calibration::TemperatureModel::kAuto;
+  k.target = target_of(o);
+  return k;
+}
+
+// The common part of the three known-orientation fits in the JSON and the
+// summary: covariance scale, dropped poses, per-pose residuals, temperature.
+void add_known_fit(const calibration::KnownOrientationFit& f, const std::vector<std::string>& axes,
+                   Outcome& out) {
+  out.cal.residual_rms = f.residual_rms;
+  out.extra["chi2"] = f.chi2;
+  out.extra["dof"] = f.dof;
+  out.extra["covariance_scale"] = f.covariance_scale;
+  out.extra["poses_dropped"] = f.dropped;
+  out.extra["pose_residuals"] = f.pose_residuals;
+  out.extra["fixture_error_prior_deg"] = f.orientation_sigma_deg;
+  out.extra["fixture_error_estimated"] = f.orientation_sigma_estimated;
+  if (f.orientation_sigma_deg > 0.0) {
+    nlohmann::ordered_json e = nlohmann::ordered_json::array();
+    for (const Eigen::Vector3d& v : f.orientation_error) e.push_back(v.norm() / kDeg);
+    out.extra["fixture_error_deg"] = e;
+  }
+  if (f.temperature.fitted) {
+    nlohmann::ordered_json t = {{"reference_c", f.temperature.reference_c}};
+    std::vector<double> k, ks;
+    for (std::size_t i = 0; i < axes.size(); ++i) {
+      const auto ii = static_cast<Eigen::Index>(i);
+      k.push_back(f.temperature.coefficient[ii]);
+      ks.push_back(f.temperature.coefficient_sigma[ii]);
+      out.rows.push_back(
+          {"k_" + axes[i], f.temperature.coefficient[ii], f.temperature.coefficient_sigma[ii]});
+    }
+    t["bias_per_c"] = k;
+    t["bias_per_c_sigma"] = ks;
+    out.extra["temperature"] = t;
+  }
+  out.suggested = f.diagnostics.suggested_orientations;
+  out.poses_to_target = f.diagnostics.poses_to_target;
+  out.dropped = f.dropped;
+}
+
+[[noreturn]] void refuse_known(const Status& st,
+                               const calibration::KnownOrientationDiagnostics& d) {
+  const bool bad_data = st.code() == StatusCode::kInvalidArgument;
+  throw ToolError(bad_data ? kExitBadInput : kExitUndetermined,
+                  d.message.empty() ? std::string(st.message()) : d.message);
+}
+
+double temp_delta(const calibration::TemperatureTerms& t, double temp_c) {
+  return t.fitted && std::isfinite(temp_c) ? temp_c - t.reference_c : 0.0;
+}
+
+void set_2axis(const Axis2Params<double>& v, const Axis2Params<double>& s, Outcome& out) {
+  io::CalibrationFile& cal = out.cal;
   cal.two = {v.a_x, v.b_x, v.alpha / kDeg, v.a_z, v.b_z, v.beta / kDeg,
              s.a_x, s.b_x, s.alpha / kDeg, s.a_z, s.b_z, s.beta / kDeg};
-  cal.residual_rms = fit->residual_rms;
   const auto& c = cal.two;
-  rows = {{"a_x", c.a_x, c.a_x_sigma},
-          {"b_x", c.b_x, c.b_x_sigma},
-          {"alpha_deg", c.alpha_deg, c.alpha_deg_sigma},
-          {"a_z", c.a_z, c.a_z_sigma},
-          {"b_z", c.b_z, c.b_z_sigma},
-          {"beta_deg", c.beta_deg, c.beta_deg_sigma}};
-  return cal;
+  out.rows = {{"a_x", c.a_x, c.a_x_sigma},
+              {"b_x", c.b_x, c.b_x_sigma},
+              {"alpha_deg", c.alpha_deg, c.alpha_deg_sigma},
+              {"a_z", c.a_z, c.a_z_sigma},
+              {"b_z", c.b_z, c.b_z_sigma},
+              {"beta_deg", c.beta_deg, c.beta_deg_sigma}};
 }
 
-io::CalibrationFile calibrate_3axis(const std::vector<PoseEstimate>& poses,
-                                    std::vector<Row>& rows) {
-  Axis3LeastSquares<double> ls;
-  for (const PoseEstimate& p : poses) (void)ls.add(p.known, p.mean);
-  Axis3Covariance<double> cov;
-  const Result<Axis3Fit<double>> fit = ls.solve(&cov);
+Outcome calibrate_1axis(const std::vector<PoseEstimate>& poses, const CalibrateOptions& o) {
+  std::vector<calibration::KnownPose1> in;
+  for (const PoseEstimate& p : poses)
+    in.push_back({p.known.x() * kDeg, p.mean.x(), p.mean_sigma.x(), p.samples, p.temp_c});
+  calibration::KnownOrientationDiagnostics diag;
+  const auto fit = calibration::calibrate_axis1_known(in, known_options(o), &diag);
+  if (!fit.ok()) refuse_known(fit.status(), diag);
+  Outcome out;
+  out.cal.axes = 1;
+  out.cal.one = {fit->params.a, fit->params.b, fit->sigma.a, fit->sigma.b};
+  out.rows = {{"a", out.cal.one.a, out.cal.one.a_sigma}, {"b", out.cal.one.b, out.cal.one.b_sigma}};
+  add_known_fit(*fit, {"x"}, out);
+  const auto f = std::make_shared<calibration::Axis1KnownResult>(*fit);
+  const double g = o.gravity;
+  out.residual_columns = {"res_x"};
+  out.residual = [f, in, g](std::size_t i, const Eigen::Vector3d& r, double temp_c) {
+    const double alpha = in[i].angle + f->orientation_error[i].x();
+    const double model = f->params.a * std::cos(alpha) + f->params.b +
+                         f->temperature.coefficient[0] * temp_delta(f->temperature, temp_c);
+    return std::vector<double>{(r.x() - model) / g};
+  };
+  return out;
+}
+
+Outcome calibrate_2axis(const std::vector<PoseEstimate>& poses, const CalibrateOptions& o) {
+  std::vector<calibration::KnownPose2> in;
+  for (const PoseEstimate& p : poses) {
+    in.push_back({p.known.x() * kDeg, p.mean.x(), p.mean.z(), p.mean_sigma.x(), p.mean_sigma.z(),
+                  p.samples, p.temp_c});
+  }
+  calibration::KnownOrientationDiagnostics diag;
+  const auto fit = calibration::calibrate_axis2_known(in, known_options(o), &diag);
+  if (!fit.ok()) refuse_known(fit.status(), diag);
+  Outcome out;
+  out.cal.axes = 2;
+  set_2axis(fit->params, fit->sigma, out);
+  add_known_fit(*fit, {"x", "z"}, out);
+  const auto f = std::make_shared<calibration::Axis2KnownResult>(*fit);
+  const double g = o.gravity;
+  out.residual_columns = {"res_x", "res_z"};
+  out.residual = [f, in, g](std::size_t i, const Eigen::Vector3d& r, double temp_c) {
+    const double phi = in[i].phi + f->orientation_error[i].x();
+    const Axis2Reading<double> m = axis2_reading(f->params, phi);
+    const double dt = temp_delta(f->temperature, temp_c);
+    const double kx = f->temperature.fitted ? f->temperature.coefficient[0] : 0.0;
+    const double kz = f->temperature.fitted ? f->temperature.coefficient[1] : 0.0;
+    return std::vector<double>{(r.x() - m.x - kx * dt) / g, (r.z() - m.z - kz * dt) / g};
+  };
+  return out;
+}
+
+Outcome calibrate_3axis(const std::vector<PoseEstimate>& poses, const CalibrateOptions& o) {
+  std::vector<calibration::KnownPose3> in;
+  for (const PoseEstimate& p : poses)
+    in.push_back({p.known, p.mean, p.mean_sigma, p.samples, p.temp_c});
+  calibration::KnownOrientationDiagnostics diag;
+  const auto fit = calibration::calibrate_axis3_known(in, known_options(o), &diag);
+  if (!fit.ok()) refuse_known(fit.status(), diag);
+  Outcome out;
+  out.cal.axes = 3;
+  out.cal.three.bias = fit->params.b;
+  out.cal.three.bias_sigma = fit->bias_sigma;
+  out.cal.three.scale = fit->scale;
+  out.cal.three.scale_sigma = fit->scale_sigma;
+  out.cal.three.correction = fit->correction;
+  add_3axis_rows(out.cal.three, out.rows);
+  add_known_fit(*fit, {"x", "y", "z"}, out);
+  nlohmann::ordered_json m = nlohmann::ordered_json::array(), ms = nlohmann::ordered_json::array();
+  for (int i = 0; i < 3; ++i) {
+    m.push_back({fit->params.M(i, 0), fit->params.M(i, 1), fit->params.M(i, 2)});
+    ms.push_back({fit->M_sigma(i, 0), fit->M_sigma(i, 1), fit->M_sigma(i, 2)});
+  }
+  out.extra["M"] = m;
+  out.extra["M_sigma"] = ms;
+  const auto f = std::make_shared<calibration::Axis3KnownResult>(*fit);
+  const double g = o.gravity;
+  out.residual_columns = {"res_x", "res_y", "res_z"};
+  out.residual = [f, in, g](std::size_t i, const Eigen::Vector3d& r, double temp_c) {
+    const Eigen::Vector3d rv = f->orientation_error[i];
+    const Eigen::Vector3d u0 = in[i].ref.normalized();
+    const Eigen::Vector3d u =
+        rv.norm() > 0.0 ? Eigen::Vector3d(Eigen::AngleAxisd(rv.norm(), rv.normalized()) * u0) : u0;
+    Eigen::Vector3d model = f->params.M * u + f->params.b;
+    if (f->temperature.fitted)
+      model += f->temperature.coefficient * temp_delta(f->temperature, temp_c);
+    const Eigen::Vector3d e = (r - model) / g;
+    return std::vector<double>{e.x(), e.y(), e.z()};
+  };
+  return out;
+}
+
+// 2-axis without table angles: the ellipse fit (alpha = 0 by convention).
+Outcome calibrate_2axis_ellipse(const std::vector<PoseEstimate>& poses, const CalibrateOptions& o) {
+  std::vector<calibration::Axis2PoseObservation> in;
+  for (const PoseEstimate& p : poses)
+    in.push_back({p.mean.x(), p.mean.z(), p.mean_sigma.x(), p.mean_sigma.z(), p.samples});
+  calibration::Axis2EllipseOptions options;
+  options.min_sigma = 1e-6 * o.gravity;
+  std::string refusal;
+  const auto fit = calibration::calibrate_axis2_ellipse(in, options, &refusal);
   if (!fit.ok()) {
-    throw ToolError(kExitUndetermined,
-                    std::string("the poses cannot determine M and b (") + fit.status().message() +
-                        "): at least 4 orientations not all in one plane are needed; add poses "
-                        "with each axis up and down (ref (1,0,0), (0,1,0), (0,0,1) and their "
-                        "opposites)");
+    const bool bad_data = fit.status().code() == StatusCode::kInvalidArgument;
+    throw ToolError(bad_data ? kExitBadInput : kExitUndetermined,
+                    std::to_string(poses.size()) + " poses cannot determine the calibration: " +
+                        (refusal.empty() ? std::string(fit.status().message()) : refusal));
   }
-  const Result<Axis3Correction<double>> corr = make_axis3_correction(fit->params);
-  if (!corr.ok()) {
-    throw ToolError(kExitUndetermined, std::string("the fitted M cannot be inverted (") +
-                                           corr.status().message() + ")");
-  }
-  io::CalibrationFile cal;
-  cal.axes = 3;
-  cal.three.bias = fit->params.b;
-  cal.three.bias_sigma = cov.bias_sigma();
-  cal.three.scale = axis3_scale(fit->params);
-  cal.three.scale_sigma = cov.scale_sigma(fit->params);
-  cal.three.correction = corr->C;
-  cal.residual_rms = fit->residual_rms;
-  add_3axis_rows(cal.three, rows);
-  return cal;
+  Outcome out;
+  out.cal.axes = 2;
+  set_2axis(fit->params, fit->sigma, out);
+  out.cal.residual_rms = fit->residual_rms / o.gravity;
+  out.extra["frame"] =
+      "alpha = 0 by convention: without table angles only beta - alpha is determined, and phi "
+      "is measured from the sensor's x axis (docs/calibration.md)";
+  out.extra["chi2"] = fit->chi2;
+  out.extra["dof"] = fit->dof;
+  out.extra["covariance_scale"] = fit->covariance_scale;
+  out.extra["poses_dropped"] = fit->dropped;
+  out.extra["pose_residuals"] = fit->pose_residuals;
+  std::vector<double> phi_deg;
+  for (double ph : fit->phi) phi_deg.push_back(ph / kDeg);
+  out.extra["pose_phi_deg"] = phi_deg;
+  out.dropped = fit->dropped;
+  const auto f = std::make_shared<calibration::Axis2EllipseResult>(*fit);
+  const double g = o.gravity;
+  out.residual_columns = {"res_x", "res_z"};
+  out.residual = [f, g](std::size_t i, const Eigen::Vector3d& r, double) {
+    const Axis2Reading<double> m = axis2_reading(f->params, f->phi[i]);
+    return std::vector<double>{(r.x() - m.x) / g, (r.z() - m.z) / g};
+  };
+  return out;
 }
 
 // Fixture-free: only |C·(r − b)| = g is known of each pose (docs/calibration.md).
-io::CalibrationFile calibrate_gravity_norm(const std::vector<PoseEstimate>& poses, double gravity,
-                                           std::vector<Row>& rows, nlohmann::ordered_json& extra) {
+Outcome calibrate_gravity_norm(const std::vector<PoseEstimate>& poses, const CalibrateOptions& o) {
   std::vector<calibration::PoseObservation> obs;
   for (const PoseEstimate& p : poses) obs.push_back({p.mean, p.mean_sigma, p.samples});
   calibration::GravityNormOptions options;
-  options.gravity = gravity;
+  options.gravity = o.gravity;
+  options.target = target_of(o);
   calibration::GravityNormDiagnostics diag;
   const Result<calibration::GravityNormResult> fit =
       calibration::calibrate_gravity_norm(obs, options, &diag);
@@ -156,47 +328,118 @@ io::CalibrationFile calibrate_gravity_norm(const std::vector<PoseEstimate>& pose
         std::to_string(poses.size()) + " poses cannot determine the calibration: " +
             (diag.message.empty() ? std::string(fit.status().message()) : diag.message));
   }
-  io::CalibrationFile cal;
+  Outcome out;
+  io::CalibrationFile& cal = out.cal;
   cal.axes = 3;
   cal.three.bias = fit->bias;
   cal.three.bias_sigma = fit->bias_sigma;
   cal.three.scale = fit->scale;
   cal.three.scale_sigma = fit->scale_sigma;
   cal.three.correction = fit->correction;
-  cal.residual_rms = fit->residual_rms * gravity;  // made g again by the caller
-  add_3axis_rows(cal.three, rows);
-  extra["frame"] =
+  cal.residual_rms = fit->residual_rms;
+  add_3axis_rows(cal.three, out.rows);
+  out.extra["frame"] =
       "correction is upper triangular: the calibrated x axis is the sensor's x axis, y lies in "
       "the sensor's x-y plane (docs/calibration.md)";
-  extra["skew"] = {fit->skew[0], fit->skew[1], fit->skew[2]};
-  extra["skew_sigma"] = {fit->skew_sigma[0], fit->skew_sigma[1], fit->skew_sigma[2]};
-  extra["poses_dropped"] = fit->dropped;
-  extra["pose_residuals"] = fit->pose_residuals;
-  return cal;
+  out.extra["skew"] = {fit->skew[0], fit->skew[1], fit->skew[2]};
+  out.extra["skew_sigma"] = {fit->skew_sigma[0], fit->skew_sigma[1], fit->skew_sigma[2]};
+  out.extra["chi2"] = fit->chi2;
+  out.extra["dof"] = fit->dof;
+  out.extra["covariance_scale"] = fit->covariance_scale;
+  out.extra["poses_dropped"] = fit->dropped;
+  out.extra["pose_residuals"] = fit->pose_residuals;
+  out.suggested = fit->diagnostics.suggested_orientations;
+  out.poses_to_target = fit->diagnostics.poses_to_target;
+  out.dropped = fit->dropped;
+  const Eigen::Matrix3d corr = fit->correction;
+  const Eigen::Vector3d bias = fit->bias;
+  out.residual_columns = {"res_norm"};
+  out.residual = [corr, bias](std::size_t, const Eigen::Vector3d& r, double) {
+    return std::vector<double>{(corr * (r - bias)).norm() - 1.0};
+  };
+  return out;
 }
 
-void add_truth(std::vector<Row>& rows, const io::CalibrationFile& t) {
+// The truth of each summary row. The simulator's truth is in its own frame
+// and at its own reference temperature; two conventions of a fit are
+// applied to it so the comparison is like with like: the 2-axis ellipse's
+// alpha = 0 (it reports beta − alpha), and a fitted bias drift's reference
+// temperature (the bias moves by k·ΔT).
+void add_truth(std::vector<Row>& rows, const io::CalibrationFile& t, const Outcome& out,
+               bool ellipse) {
+  Eigen::Vector3d k = Eigen::Vector3d::Zero();  // truth's drift, per slot x, y, z
+  double ref = 0.0;
+  if (t.extra.contains("temperature")) {
+    const auto& tt = t.extra["temperature"];
+    ref = tt.value("reference_c", 0.0);
+    if (tt.contains("bias_per_c") && tt["bias_per_c"].size() == 3)
+      for (int i = 0; i < 3; ++i) k[i] = tt["bias_per_c"][static_cast<std::size_t>(i)];
+  }
+  double shift_t = 0.0;  // fit's reference − truth's
+  if (out.extra.contains("temperature"))
+    shift_t = out.extra["temperature"].value("reference_c", ref) - ref;
+  const auto slot = [](const std::string& n) { return n.back() - 'x'; };
   for (Row& r : rows) {
     const std::string& n = r.name;
-    if (t.axes == 1) r.truth = n == "a" ? t.one.a : t.one.b;
+    if (n.rfind("k_", 0) == 0) {
+      r.truth = k[slot(n)];
+      continue;
+    }
+    if (t.axes == 1) r.truth = n == "a" ? t.one.a : t.one.b + k.x() * shift_t;
     if (t.axes == 2) {
+      const double alpha = ellipse ? 0.0 : t.two.alpha_deg;
       r.truth = n == "a_x"         ? t.two.a_x
-                : n == "b_x"       ? t.two.b_x
-                : n == "alpha_deg" ? t.two.alpha_deg
+                : n == "b_x"       ? t.two.b_x + k.x() * shift_t
+                : n == "alpha_deg" ? alpha
                 : n == "a_z"       ? t.two.a_z
-                : n == "b_z"       ? t.two.b_z
-                                   : t.two.beta_deg;
+                : n == "b_z"       ? t.two.b_z + k.z() * shift_t
+                                   : t.two.beta_deg - (t.two.alpha_deg - alpha);
     }
     if (t.axes == 3) {
-      const int i = n.back() - 'x';
-      r.truth = n.rfind("bias", 0) == 0 ? t.three.bias[i] : t.three.scale[i];
+      const int i = slot(n);
+      r.truth = n.rfind("bias", 0) == 0 ? t.three.bias[i] + k[i] * shift_t : t.three.scale[i];
     }
   }
+}
+
+// The per-sample residuals of the used poses: one row per sample.
+void write_residuals(const std::string& path, const io::Recording& rec,
+                     const std::vector<PoseEstimate>& poses, const Outcome& out) {
+  io::AtomicOutput file(path);
+  std::vector<std::string> cols = {"t", "pose"};
+  cols.insert(cols.end(), out.residual_columns.begin(), out.residual_columns.end());
+  io::CsvWriter w(file, cols,
+                  {"accelcal calibrate: per-sample residuals (reading - model) in g, of the "
+                   "poses used; " +
+                   rec.source});
+  std::vector<double> row;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    if (std::find(out.dropped.begin(), out.dropped.end(), i) != out.dropped.end()) continue;
+    const PoseEstimate& p = poses[i];
+    for (std::size_t k = p.first; k <= p.last; ++k) {
+      Eigen::Vector3d r = Eigen::Vector3d::Zero();
+      r.x() = rec.ax[k];
+      if (rec.axes() == 3) r.y() = rec.ay[k];
+      if (rec.axes() >= 2) r.z() = rec.az[k];
+      if (!r.allFinite()) continue;
+      const double temp = rec.has(io::Column::kTempC) ? rec.temp_c[k] : std::nan("");
+      row = {rec.t[k], static_cast<double>(p.label)};
+      for (double v : out.residual(i, r, temp)) row.push_back(v);
+      w.row(row);
+    }
+  }
+  file.commit();
 }
 
 int run_calibrate(const CalibrateOptions& o) {
   if (!(o.gravity > 0.0) || !std::isfinite(o.gravity))
     throw ToolError(kExitBadInput, "--gravity must be a positive number");
+  if (o.fixture_error_deg != "auto") (void)parse_fixture_error(o.fixture_error_deg);
+  if (!(o.target_mg > 0.0) || !std::isfinite(o.target_mg))
+    throw ToolError(kExitBadInput, "--target-mg must be a positive number");
+  if (o.temperature != "auto" && o.temperature != "on" && o.temperature != "off")
+    throw ToolError(kExitBadInput,
+                    "--temperature must be auto, on or off, not '" + o.temperature + "'");
   const io::Recording rec = io::read_recording(o.input);
   for (const std::string& w : rec.warnings) std::cerr << "warning: " << w << "\n";
   if (rec.size() == 0)
@@ -213,12 +456,12 @@ int run_calibrate(const CalibrateOptions& o) {
     throw ToolError(
         kExitBadInput,
         "--method must be auto, known-orientation or gravity-norm, not '" + method + "'");
-  if (method == "gravity-norm" && rec.axes() != 3) {
+  if (method == "gravity-norm" && rec.axes() == 1) {
     throw ToolError(kExitUndetermined,
-                    rec.source + ": a " + std::to_string(rec.axes()) +
-                        "-axis sensor cannot be calibrated without known angles (gravity alone "
-                        "fixes no angle in fewer than 3 axes); record on a fixture with the " +
-                        (rec.axes() == 1 ? "angle_deg" : "phi_deg") + " column");
+                    rec.source +
+                        ": a 1-axis sensor cannot be calibrated without known angles (gravity "
+                        "alone fixes neither a nor b from one axis); record on a fixture with the "
+                        "angle_deg column");
   }
   if (method == "known-orientation" && !fixture_columns_fit) {
     throw ToolError(kExitBadInput, rec.source + ": known-orientation calibration of a " +
@@ -233,38 +476,48 @@ int run_calibrate(const CalibrateOptions& o) {
   const std::vector<PoseEstimate> poses = find_poses(rec, warnings);
   for (const std::string& w : warnings) std::cerr << "warning: " << rec.source << ": " << w << "\n";
 
-  std::vector<Row> rows;
-  nlohmann::ordered_json method_extra = nlohmann::ordered_json::object();
-  io::CalibrationFile cal = method == "gravity-norm"
-                                ? calibrate_gravity_norm(poses, o.gravity, rows, method_extra)
-                            : rec.axes() == 1 ? calibrate_1axis(poses, rows)
-                            : rec.axes() == 2 ? calibrate_2axis(poses, rows)
-                                              : calibrate_3axis(poses, rows);
+  Outcome out = method == "gravity-norm" ? (rec.axes() == 2 ? calibrate_2axis_ellipse(poses, o)
+                                                            : calibrate_gravity_norm(poses, o))
+                : rec.axes() == 1        ? calibrate_1axis(poses, o)
+                : rec.axes() == 2        ? calibrate_2axis(poses, o)
+                                         : calibrate_3axis(poses, o);
+  io::CalibrationFile& cal = out.cal;
+  std::vector<Row>& rows = out.rows;
   cal.method = method;
-  cal.residual_rms /= o.gravity;  // the contract keeps residuals in g
-  cal.poses = static_cast<int>(poses.size());
+  cal.poses = static_cast<int>(poses.size() - out.dropped.size());
   cal.samples_used = 0;
-  for (const PoseEstimate& p : poses) cal.samples_used += static_cast<long long>(p.samples);
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    if (std::find(out.dropped.begin(), out.dropped.end(), i) == out.dropped.end())
+      cal.samples_used += static_cast<long long>(poses[i].samples);
+  }
   cal.unit = o.unit;
   cal.gravity = o.gravity;
   if (!o.sensor_id.empty()) cal.sensor_id = o.sensor_id;
   nlohmann::ordered_json pose_list = nlohmann::ordered_json::array();
   std::size_t rejected = 0;
-  for (const PoseEstimate& p : poses) {
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const PoseEstimate& p = poses[i];
     rejected += p.rejected;
-    pose_list.push_back({{"label", p.label},
-                         {"t_begin", p.t_begin},
-                         {"t_end", p.t_end},
-                         {"samples", p.samples},
-                         {"glitches_dropped", p.rejected},
-                         {"transient_fitted", p.transient_fitted},
-                         {"mean", {p.mean.x(), p.mean.y(), p.mean.z()}},
-                         {"noise", {p.noise.x(), p.noise.y(), p.noise.z()}}});
+    nlohmann::ordered_json j = {{"label", p.label},
+                                {"t_begin", p.t_begin},
+                                {"t_end", p.t_end},
+                                {"samples", p.samples},
+                                {"glitches_dropped", p.rejected},
+                                {"transient_fitted", p.transient_fitted},
+                                {"mean", {p.mean.x(), p.mean.y(), p.mean.z()}},
+                                {"noise", {p.noise.x(), p.noise.y(), p.noise.z()}}};
+    if (std::isfinite(p.temp_c)) j["temp_c"] = p.temp_c;
+    j["used"] = std::find(out.dropped.begin(), out.dropped.end(), i) == out.dropped.end();
+    pose_list.push_back(j);
   }
   cal.extra["source"] = rec.source;
-  for (auto it = method_extra.begin(); it != method_extra.end(); ++it)
-    cal.extra[it.key()] = it.value();
+  for (auto it = out.extra.begin(); it != out.extra.end(); ++it) cal.extra[it.key()] = it.value();
   cal.extra["pose_list"] = pose_list;
+  if (!out.suggested.empty()) {
+    cal.extra["next_orientations"] = out.suggested;
+    cal.extra["poses_to_target"] = out.poses_to_target;
+    cal.extra["target_mg"] = o.target_mg;
+  }
 
   bool have_truth = false;
   if (!o.truth.empty()) {
@@ -272,17 +525,18 @@ int run_calibrate(const CalibrateOptions& o) {
     if (truth.axes != cal.axes)
       throw ToolError(kExitBadInput, o.truth + ": truth has " + std::to_string(truth.axes) +
                                          " axes, the recording " + std::to_string(cal.axes));
-    add_truth(rows, truth);
+    add_truth(rows, truth, out, method == "gravity-norm" && rec.axes() == 2);
     have_truth = true;
   }
 
   io::write_calibration(o.out, cal);
+  if (!o.residuals.empty()) write_residuals(o.residuals, rec, poses, out);
 
   // Verdict: the largest |error|/σ against the truth when known; otherwise
   // the residual against the poses' own noise.
   double worst_z = 0.0;
   for (const Row& r : rows)
-    if (have_truth && r.sigma > 0.0)
+    if (have_truth && r.sigma > 0.0 && std::isfinite(r.truth))
       worst_z = std::max(worst_z, std::abs(r.value - r.truth) / r.sigma);
 
   if (o.json) {
@@ -290,29 +544,39 @@ int run_calibrate(const CalibrateOptions& o) {
                                 {"axes", cal.axes},
                                 {"method", cal.method},
                                 {"poses", cal.poses},
+                                {"poses_dropped", out.dropped},
                                 {"samples_used", cal.samples_used},
                                 {"glitches_dropped", rejected},
                                 {"residual_rms", cal.residual_rms}};
     nlohmann::ordered_json params = nlohmann::ordered_json::object();
     for (const Row& r : rows) {
       params[r.name] = {{"value", r.value}, {"sigma", r.sigma}};
-      if (have_truth) params[r.name]["truth"] = r.truth;
+      if (have_truth && std::isfinite(r.truth)) params[r.name]["truth"] = r.truth;
     }
     j["parameters"] = params;
     if (have_truth) j["max_error_over_sigma"] = worst_z;
+    if (!out.suggested.empty()) {
+      j["next_orientations"] = out.suggested;
+      j["poses_to_target"] = out.poses_to_target;
+    }
     std::cout << j.dump(2) << "\n";
     return kExitOk;
   }
   std::ostringstream s;
   s << "accelcal calibrate: " << cal.axes << "-axis, " << cal.method << ", " << cal.poses
-    << " poses, " << cal.samples_used << " samples (" << rejected << " glitch samples dropped)\n\n";
+    << " poses, " << cal.samples_used << " samples (" << rejected << " glitch samples dropped)\n";
+  for (std::size_t i : out.dropped) {
+    s << "  pose " << poses[i].label << " (t = " << fixed(poses[i].t_begin, 2) << " s) "
+      << "disagrees with the rest (it moved, or its fixture value is wrong): dropped\n";
+  }
+  s << "\n";
   s << (have_truth ? "  parameter        value        1 sigma        truth   error/sigma\n"
                    : "  parameter        value        1 sigma\n");
   for (const Row& r : rows) {
     char line[160];
     std::snprintf(line, sizeof line, "  %-10s %11.6f  +- %10.6f", r.name.c_str(), r.value, r.sigma);
     s << line;
-    if (have_truth) {
+    if (have_truth && std::isfinite(r.truth)) {
       std::snprintf(line, sizeof line, "  %11.6f  %8.2f", r.truth,
                     r.sigma > 0.0 ? (r.value - r.truth) / r.sigma : 0.0);
       s << line;
@@ -321,6 +585,12 @@ int run_calibrate(const CalibrateOptions& o) {
   }
   s << "\n  residual RMS " << fixed(cal.residual_rms * 1000.0, 3) << " mg over " << cal.poses
     << " poses\n";
+  if (out.extra.value("fixture_error_estimated", false)) {
+    s << "  fixture error: the poses scatter beyond their noise; fitted with each pose's "
+         "orientation off by "
+      << fixed(out.extra.value("fixture_error_prior_deg", 0.0), 3)
+      << " deg (1 sigma, estimated; --fixture-error-deg sets it)\n";
+  }
   if (have_truth) {
     s << (worst_z <= 3.0 ? "  verdict: every parameter is within 3 sigma of the truth.\n"
                          : "  verdict: a parameter is more than 3 sigma from the truth: the "
@@ -328,7 +598,21 @@ int run_calibrate(const CalibrateOptions& o) {
   } else {
     s << "  verdict: calibrated; the 1 sigma values above are what the data support.\n";
   }
+  if (!out.suggested.empty()) {
+    std::string list;
+    for (std::size_t i = 0; i < out.suggested.size(); ++i)
+      list += (i > 0 ? ", " : "") + out.suggested[i];
+    s << "  next: the poses that would help most are " << list << "; ";
+    if (out.poses_to_target == 0)
+      s << "every parameter is already within the " << o.target_mg << " mg target.\n";
+    else if (out.poses_to_target > 0)
+      s << "about " << out.poses_to_target << " more to reach " << o.target_mg
+        << " mg (--target-mg).\n";
+    else
+      s << "the " << o.target_mg << " mg target needs more than 100 more at this noise.\n";
+  }
   s << "  wrote " << o.out << "\n";
+  if (!o.residuals.empty()) s << "  wrote " << o.residuals << "\n";
   std::cout << s.str();
   return kExitOk;
 }
@@ -357,6 +641,21 @@ Subcommand register_calibrate(CLI::App& parent) {
                   "a calibration JSON to compare with (e.g. simulate's REC.truth.json): the "
                   "summary shows each parameter's error in units of its 1 sigma");
   app->add_flag("--json", o->json, "print the summary as JSON on stdout");
+  app->add_option("--fixture-error-deg", o->fixture_error_deg,
+                  "known-orientation: 1 sigma of each pose's orientation error (an imprecise "
+                  "fixture), fitted per pose under that prior; 0 = exact fixture; auto = exact "
+                  "unless the poses scatter beyond their noise, then estimated from the data")
+      ->capture_default_str();
+  app->add_option("--temperature", o->temperature,
+                  "bias temperature coefficients: auto (when temp_c spans >= 10 C), on, off")
+      ->capture_default_str();
+  app->add_option("--target-mg", o->target_mg,
+                  "the 1 sigma aimed at (mg of bias, 1e-3 of scale, mrad of angle), for the "
+                  "estimate of how many more poses are needed")
+      ->capture_default_str();
+  app->add_option("--residuals", o->residuals,
+                  "also write the per-sample residuals (reading - model, in g) of every sample "
+                  "of the used poses, glitches included, to this CSV");
   return {app, [o] { return run_calibrate(*o); }};
 }
 

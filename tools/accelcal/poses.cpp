@@ -130,6 +130,17 @@ std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::
       p.mean = to_slots(rec, r.mean);
       p.noise = to_slots(rec, r.noise);
       p.mean_sigma = to_slots(rec, r.mean_sigma);
+      if (rec.has(io::Column::kTempC)) {
+        double sum = 0.0;
+        std::size_t count = 0;
+        for (std::size_t row = p.first; row <= p.last; ++row) {
+          if (std::isfinite(rec.temp_c[row])) {
+            sum += rec.temp_c[row];
+            ++count;
+          }
+        }
+        if (count > 0) p.temp_c = sum / static_cast<double>(count);
+      }
       const bool fixture = rec.has(io::Column::kAngleDeg) || rec.has(io::Column::kPhiDeg) ||
                            rec.has(io::Column::kRefX);
       if (fixture) {

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -26,6 +27,8 @@ struct PoseEstimate {
   /// phi_deg (2-axis) in known.x(), or ref_x/y/z.
   bool has_known = false;
   Eigen::Vector3d known = Eigen::Vector3d::Zero();
+  /// Mean temp_c over the pose's rows, °C; NaN when the recording has none.
+  double temp_c = std::nan("");
 };
 
 /// The poses of `rec`, found by calibration::segment_recording (the core's

@@ -27,6 +27,13 @@ io::CalibrationFile truth_from_sensor(const simulation::SensorModel& sensor) {
     cal.three.scale = M.rowwise().norm();
     cal.three.correction = M.inverse();
   }
+  // The simulator's bias drifts with temperature about temp_ref_c; a
+  // calibration that fits the drift can be compared at its own reference.
+  if (sensor.bias_per_c.cwiseAbs().maxCoeff() > 0.0) {
+    cal.extra["temperature"] = {
+        {"reference_c", sensor.temp_ref_c},
+        {"bias_per_c", {sensor.bias_per_c.x(), sensor.bias_per_c.y(), sensor.bias_per_c.z()}}};
+  }
   return cal;
 }
 

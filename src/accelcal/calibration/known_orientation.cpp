@@ -226,6 +226,7 @@ struct State {
   std::unique_ptr<ceres::LossFunction> loss;
   std::unique_ptr<ceres::Problem> problem;
   bool converged = false;
+  int iterations = 0;
 };
 
 enum class Loss { kCauchy, kHuber };
@@ -238,6 +239,8 @@ struct Settings {
   int max_iterations = 100;
   CovarianceScaling scaling = CovarianceScaling::kAuto;
   UncertaintyTarget target;
+  /// false: a trial solve (χ² only): no plan, no covariance.
+  bool full = true;
 };
 
 template <class Model>
@@ -277,7 +280,10 @@ std::unique_ptr<State<Model>> solve(const State<Model>& from, const std::vector<
   }
   if (!set.fit_temperature) s->problem->SetParameterBlockConstant(s->k.data());
   ceres::Solver::Summary summary;
-  s->converged = impl::solve_quietly(s->problem.get(), set.max_iterations, 1e-14, &summary);
+  // With a nuisance block per pose the Schur complement eliminates them cheaply.
+  s->converged = impl::solve_quietly(s->problem.get(), set.max_iterations, 1e-14, &summary,
+                                     set.prior_sigma > 0.0 ? ceres::DENSE_SCHUR : ceres::DENSE_QR);
+  s->iterations = static_cast<int>(summary.iterations.size());
   return s;
 }
 
@@ -333,7 +339,7 @@ std::vector<std::string> parameter_names(bool with_temperature) {
 // determined. Dilution is computed with unit pose noise (the geometry alone).
 template <class Model>
 bool diagnose(const double* p, const std::vector<PoseData>& d, const std::vector<std::size_t>& used,
-              const Settings& set, KnownOrientationDiagnostics* diag) {
+              const Settings& set, bool with_plan, KnownOrientationDiagnostics* diag) {
   const bool temp = set.fit_temperature;
   std::vector<PoseData> unit(d.size());
   double typical_sigma = 0.0;
@@ -403,10 +409,15 @@ bool diagnose(const double* p, const std::vector<PoseData>& d, const std::vector
       case Kind::kTemp: target[j] = std::numeric_limits<double>::infinity(); break;
     }
   }
-  diag->poses_to_target =
-      typical_sigma > 0.0
-          ? poses_to_target(info_noise, blocks, Eigen::MatrixXd::Identity(n, n), target, 100)
-          : 0;
+  // The plan is the costly part (a D-optimal pick per added pose): only for
+  // the final answer.
+  diag->poses_to_target = -1;
+  if (with_plan) {
+    diag->poses_to_target =
+        typical_sigma > 0.0
+            ? poses_to_target(info_noise, blocks, Eigen::MatrixXd::Identity(n, n), target, 100)
+            : 0;
+  }
   diag->message.clear();
   return determined;
 }
@@ -440,7 +451,7 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
   start.nu.assign(n, std::array<double, Model::kK>{});
   const bool started = Model::start(d, start.p.data());
   if (!started) Model::fallback(start.p.data());
-  const bool determined = diagnose<Model>(start.p.data(), d, used, set, &diag);
+  const bool determined = diagnose<Model>(start.p.data(), d, used, set, false, &diag);
   const auto refuse = [&](const std::vector<std::size_t>& poses_used) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%zu poses", poses_used.size());
@@ -488,7 +499,7 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
                 "column right?)");
   }
   if (static_cast<int>(used.size() * Model::kD) <= params ||
-      !diagnose<Model>(cur->p.data(), d, used, set, &diag)) {
+      !diagnose<Model>(cur->p.data(), d, used, set, false, &diag)) {
     return refuse(used);
   }
 
@@ -497,7 +508,22 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
       solve<Model>(*cur, d, used, Loss::kHuber, set.huber_k * scatter, set);
   if (!fin->converged)
     return fail(StatusCode::kNotConverged, "known-orientation: no convergence", "no convergence");
-  if (!diagnose<Model>(fin->p.data(), d, used, set, &diag)) return refuse(used);
+  if (!diagnose<Model>(fin->p.data(), d, used, set, set.full, &diag)) return refuse(used);
+
+  EngineResult<Model> out;
+  if (!set.full) {
+    out.p = fin->p;
+    double chi2 = 0.0;
+    for (std::size_t i : used) {
+      for (double x : residual(*fin, d[i], i)) chi2 += x * x;
+      if (set.prior_sigma > 0.0) {
+        for (double x : fin->nu[i]) chi2 += (x / set.prior_sigma) * (x / set.prior_sigma);
+      }
+    }
+    out.fit.chi2 = chi2;
+    out.fit.dof = static_cast<int>(used.size()) * Model::kD - params;
+    return out;
+  }
 
   // Covariance of (p, k) with the δ_i marginalised.
   ceres::Covariance::Options co;
@@ -520,7 +546,6 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
                 "covariance block missing");
   }
 
-  EngineResult<Model> out;
   out.p = fin->p;
   out.k = fin->k;
   KnownOrientationFit& f = out.fit;
@@ -535,6 +560,7 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
   f.chi2 = chi2;
   f.covariance_scale = covariance_factor(set.scaling, chi2, f.dof);
   f.covariance = f.covariance_scale * Eigen::MatrixXd(c);
+  f.orientation_sigma_deg = set.prior_sigma / kDeg;
   f.pose_residuals.resize(n);
   f.pose_errors.resize(n);
   f.orientation_error.assign(n, Eigen::Vector3d::Zero());
@@ -559,6 +585,42 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
   f.diagnostics = diag;
   if (diagnostics != nullptr) *diagnostics = diag;
   return out;
+}
+
+// run() with the fixture's error estimated when asked: the total χ² (data
+// and prior) of the minimum falls monotonically as the prior widens, so the
+// σ at which it equals its degrees of freedom is found by bisection (on a log
+// scale, 1e-4° to 10°).
+template <class Model>
+Result<EngineResult<Model>> run_estimating(const std::vector<PoseData>& d, Settings set,
+                                           bool estimate, const char* what,
+                                           KnownOrientationDiagnostics* diagnostics) {
+  Result<EngineResult<Model>> exact = run<Model>(d, set, what, diagnostics);
+  const bool refused_for_geometry =
+      !exact.ok() && exact.status().code() == StatusCode::kRankDeficient;
+  if (!estimate || set.prior_sigma > 0.0 || refused_for_geometry) return exact;
+  if (exact.ok() && (exact->fit.dof <= 0 ||
+                     exact->fit.chi2 <= chi2_quantile_99(static_cast<double>(exact->fit.dof)))) {
+    return exact;
+  }
+  double lo = 1e-4 * kDeg, hi = 10.0 * kDeg;
+  for (int iter = 0; iter < 24; ++iter) {
+    set.prior_sigma = std::sqrt(lo * hi);
+    Settings trial = set;
+    trial.full = false;
+    const Result<EngineResult<Model>> r = run<Model>(d, trial, what, nullptr);
+    // A failed trial means the prior is still too tight to reconcile the poses.
+    if (!r.ok() || r->fit.chi2 > r->fit.dof) {
+      lo = set.prior_sigma;
+    } else {
+      hi = set.prior_sigma;
+    }
+    if (hi / lo < 1.02) break;
+  }
+  set.prior_sigma = hi;  // the wider end: never understate the uncertainty
+  Result<EngineResult<Model>> r = run<Model>(d, set, what, diagnostics);
+  if (r.ok()) r->fit.orientation_sigma_estimated = true;
+  return r;
 }
 
 // --- Input checks shared by the wrappers --------------------------------------------
@@ -669,7 +731,8 @@ Result<Axis1KnownResult> calibrate_axis1_known(const std::vector<KnownPose1>& po
   bool fit_t = false;
   double t_ref = 0.0;
   if (Status st = prepare_temperature(options, temps, d, &fit_t, &t_ref); !st.ok()) return st;
-  Result<EngineResult<Model1>> e = run<Model1>(d, settings_of(options, fit_t), what, diagnostics);
+  Result<EngineResult<Model1>> e = run_estimating<Model1>(
+      d, settings_of(options, fit_t), options.estimate_orientation_sigma, what, diagnostics);
   if (!e.ok()) return e.status();
   to_unit(g, fit_t, *e);
   Axis1KnownResult r;
@@ -706,7 +769,8 @@ Result<Axis2KnownResult> calibrate_axis2_known(const std::vector<KnownPose2>& po
   bool fit_t = false;
   double t_ref = 0.0;
   if (Status st = prepare_temperature(options, temps, d, &fit_t, &t_ref); !st.ok()) return st;
-  Result<EngineResult<Model2>> e = run<Model2>(d, settings_of(options, fit_t), what, diagnostics);
+  Result<EngineResult<Model2>> e = run_estimating<Model2>(
+      d, settings_of(options, fit_t), options.estimate_orientation_sigma, what, diagnostics);
   if (!e.ok()) return e.status();
   to_unit(g, fit_t, *e);
   Axis2KnownResult r;
@@ -749,7 +813,8 @@ Result<Axis3KnownResult> calibrate_axis3_known(const std::vector<KnownPose3>& po
   bool fit_t = false;
   double t_ref = 0.0;
   if (Status st = prepare_temperature(options, temps, d, &fit_t, &t_ref); !st.ok()) return st;
-  Result<EngineResult<Model3>> e = run<Model3>(d, settings_of(options, fit_t), what, diagnostics);
+  Result<EngineResult<Model3>> e = run_estimating<Model3>(
+      d, settings_of(options, fit_t), options.estimate_orientation_sigma, what, diagnostics);
   if (!e.ok()) return e.status();
   to_unit(g, fit_t, *e);
   Axis3KnownResult r;

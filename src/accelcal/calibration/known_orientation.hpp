@@ -53,6 +53,11 @@ struct KnownOrientationOptions {
   /// Prior 1σ of each pose's orientation error, degrees; 0: the fixture is
   /// exact. (An error of the fixture's angle, not of the sensor.)
   double orientation_sigma_deg = 0.0;
+  /// With orientation_sigma_deg = 0: when the exact-fixture fit fails its χ²
+  /// test (the poses scatter more than their noise allows), estimate the
+  /// fixture's error instead — the prior σ at which χ² equals its degrees of
+  /// freedom — and fit with it. An exact fixture passes and is fitted exactly.
+  bool estimate_orientation_sigma = false;
   TemperatureModel temperature = TemperatureModel::kAuto;
   /// Span of the poses' temperatures, °C, from which kAuto fits the drift.
   double min_temp_span_c = 10.0;
@@ -150,6 +155,10 @@ struct KnownOrientationFit {
   double chi2 = 0.0;          ///< Σ (residual / σ)² over the used poses
   int dof = 0;                ///< residuals − parameters
   double covariance_scale = 1.0;
+  /// The prior σ of the poses' orientation errors the fit used, degrees (0:
+  /// exact fixture), and whether it was estimated from the data.
+  double orientation_sigma_deg = 0.0;
+  bool orientation_sigma_estimated = false;
   /// Per input pose (dropped ones too): the largest |residual| / σ of its
   /// channels at the solution.
   std::vector<double> pose_residuals;

@@ -8,9 +8,10 @@ namespace accelcal::calibration::impl {
 
 /// Dense, single-threaded and silent: the problems are small (tens of
 /// parameters), results must be reproducible, and a library does not print.
-inline ceres::Solver::Options quiet_solver_options(int max_iterations, double tolerance) {
+inline ceres::Solver::Options quiet_solver_options(
+    int max_iterations, double tolerance, ceres::LinearSolverType solver = ceres::DENSE_QR) {
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
+  so.linear_solver_type = solver;
   so.max_num_iterations = max_iterations;
   so.function_tolerance = tolerance;
   so.gradient_tolerance = tolerance;
@@ -22,9 +23,11 @@ inline ceres::Solver::Options quiet_solver_options(int max_iterations, double to
 }
 
 /// Solves and says whether the result is a converged, usable minimum.
+/// DENSE_SCHUR suits problems with many small per-pose nuisance blocks.
 inline bool solve_quietly(ceres::Problem* problem, int max_iterations, double tolerance,
-                          ceres::Solver::Summary* summary) {
-  ceres::Solve(quiet_solver_options(max_iterations, tolerance), problem, summary);
+                          ceres::Solver::Summary* summary,
+                          ceres::LinearSolverType solver = ceres::DENSE_QR) {
+  ceres::Solve(quiet_solver_options(max_iterations, tolerance, solver), problem, summary);
   return summary->IsSolutionUsable() && summary->termination_type == ceres::CONVERGENCE;
 }
 

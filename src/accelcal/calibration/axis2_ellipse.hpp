@@ -1,0 +1,135 @@
+// accelcal::calibration: the 2-axis calibration when the table angles are
+// unknown (a 2-axis sensor turned by hand in a vertical plane).
+//
+// The model is the study's Case 2 (include/accelcal/axis2.hpp):
+//
+//   X = −a_x·sin(φ + α) + b_x,   Z = a_z·cos(φ + β) + b_z.
+//
+// With φ unknown per pose the readings lie on an ellipse, and an ellipse has
+// five parameters (centre 2, semi-axes 2, tilt 1). They determine a_x, b_x,
+// a_z, b_z and the relative misalignment δ = β − α. Left undetermined:
+//
+//  - α alone, i.e. the absolute origin of φ. Replacing (φ_i, α, β) by
+//    (φ_i − c, α + c, β + c) changes no reading, so only β − α is seen. The
+//    convention is α = 0: φ is measured from the sensor's own x axis, the
+//    reported beta is β − α, and the reported φ_i are the true table angles
+//    plus the true α.
+//  - the sense of rotation. (φ_i, β) and (π − φ_i, π − β) give the same
+//    readings (a mirror-image turn), so β and π − β cannot be told apart.
+//    The convention is |beta| < 90° (the z axis not reversed relative to x;
+//    the two axes of a 2-axis part are a few degrees from orthogonal).
+//
+// Method: an algebraic conic fit (weighted linear least squares on the
+// general conic) gives the start, φ_i the pose's nearest point on it; when
+// that start leaves a pose far off, a least-trimmed start from exact conics
+// through random 5-pose subsets (fixed seed) is tried too. Ceres then refines
+// the 5 parameters and one φ_i per pose by orthogonal distance (errors in
+// variables: each pose contributes ((X(φ_i) − x_i)/σx_i, (Z(φ_i) − z_i)/σz_i)),
+// Huber then Cauchy loss; poses whose leverage-corrected residual exceeds
+// `outlier_k` times the robust scatter are dropped and the rest re-solved
+// (Huber loss). The covariance of the 5 comes from ceres::Covariance (dense
+// SVD) with the φ_i as nuisance parameters, so it is their marginal.
+//
+// Refused rather than returned wrong (each was seen to give errors of 10σ or
+// more with a small-looking σ): poses spanning less than 90° of the circle,
+// fewer than 5 distinct places on it (poses within 15° count once: four
+// clusters leave the ellipse free along the conics through four points),
+// a geometry whose σ would be more than 300× the pose noise / √poses, and
+// poses too noisy for their arc (σ above 4 % of the sensitivity, or 0.04 rad
+// for beta, where the fit stops being near linear). The spread and places
+// are judged on the fitted ellipse and on a circle through the poses, which a
+// short arc cannot bend into a wrong small ellipse.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "accelcal/axis2.hpp"
+#include "accelcal/calibration/solver.hpp"
+#include "accelcal/result.hpp"
+#include "accelcal/status.hpp"
+
+namespace accelcal::calibration {
+
+/// One static pose of a 2-axis sensor: the mean readings and their 1σ
+/// uncertainties, in the readings' unit (g, m/s², counts).
+struct Axis2PoseObservation {
+  double x = 0;
+  double z = 0;
+  double x_sigma = 0;
+  double z_sigma = 0;
+  std::size_t samples = 0;  ///< samples behind the mean (reported only)
+};
+
+struct Axis2EllipseOptions {
+  /// Poses whose normalised residual, corrected for its leverage, exceeds
+  /// outlier_k · s after the robust solve are dropped (s = max(1, robust
+  /// scatter of those residuals)).
+  double outlier_k = 5.0;
+  /// Huber loss threshold of the final solve, in s (see outlier_k).
+  double huber_k = 3.0;
+  /// Floor of a pose's σ, in the readings' unit (noiseless or quantised data
+  /// report σ = 0).
+  double min_sigma = 1e-6;
+  CovarianceScaling covariance_scaling = CovarianceScaling::kAuto;
+  int max_iterations = 100;
+};
+
+struct Axis2EllipseResult {
+  /// a_x, b_x, a_z, b_z in the readings' unit (a per g); alpha == 0 by
+  /// convention, beta = β − α in rad, |beta| < π/2.
+  Axis2Params<double> params{};
+  /// 1σ of params; alpha 0 (fixed by convention, not measured).
+  Axis2Params<double> sigma{};
+  /// Covariance of (a_x, b_x, a_z, b_z, beta), readings' unit and rad.
+  Eigen::Matrix<double, 5, 5> covariance = Eigen::Matrix<double, 5, 5>::Zero();
+  /// Per input pose (dropped ones too): its table angle in (−π, π] in the
+  /// convention's frame (true angle + true α), the nearest point of the
+  /// fitted ellipse in the σ-weighted metric.
+  std::vector<double> phi;
+  /// Per input pose: the σ-weighted distance to the ellipse at phi, signed
+  /// (> 0 outside the ellipse); ≈ N(0, 1) for a pose that fits. (The outlier
+  /// test divides it by √(1 − leverage) first.)
+  std::vector<double> pose_residuals;
+  /// Indices of the poses dropped as outliers (moved poses), ascending.
+  std::vector<std::size_t> dropped;
+  /// RMS over the used poses of ‖(X(φ_i), Z(φ_i)) − (x_i, z_i)‖, readings' unit.
+  double residual_rms = 0;
+  double chi2 = 0;              ///< Σ pose_residuals² over the used poses
+  int dof = 0;                  ///< 2·poses − 5 − poses (one φ per pose)
+  double covariance_scale = 1;  ///< factor applied to the σ-based covariance
+  std::size_t poses_used = 0;
+  std::size_t samples_used = 0;  ///< Σ samples of the used poses
+  /// Empty on success (a refusal returns no result: its reason goes to the
+  /// `refusal` out-parameter of calibrate_axis2_ellipse).
+  std::string message;
+};
+
+/// Calibrates a 2-axis sensor from poses at unknown table angles.
+/// Returns:
+///  - kInvalidArgument: a non-finite reading, a negative or non-finite σ, or
+///    options out of domain (outlier_k, huber_k, min_sigma not finite and
+///    > 0, max_iterations not > 0);
+///  - kRankDeficient: fewer than 5 poses (5 needed, 8 or more recommended);
+///    poses that leave the ellipse undetermined: spanning less than 90° of
+///    the circle, at fewer than 5 distinct places (e.g. two or four
+///    clusters), badly conditioned, or too noisy for the arc they cover
+///    (σ above 4 % of the sensitivity); all at one point or on a line; fewer
+///    than 5 left after dropping outliers; or a singular covariance;
+///  - kNotConverged: Ceres did not converge (on poses that pass the checks
+///    above), or more than a third of the poses disagree with the rest (not
+///    one sensor on one ellipse);
+///  - otherwise the calibration.
+/// On failure `refusal` (when given) receives a human-readable reason; for
+/// kRankDeficient it names the undetermined parameters and the table angles
+/// to add ("...; undetermined: a_x, beta; add poses at phi = 90, 180, -90
+/// deg", angles in the convention's frame, as Axis2EllipseResult::phi). It is
+/// cleared on success.
+Result<Axis2EllipseResult> calibrate_axis2_ellipse(const std::vector<Axis2PoseObservation>& poses,
+                                                   const Axis2EllipseOptions& options = {},
+                                                   std::string* refusal = nullptr);
+
+}  // namespace accelcal::calibration
