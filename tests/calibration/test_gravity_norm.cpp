@@ -317,6 +317,55 @@ TEST(GravityNorm, WorksInAnyUnit) {
   }
 }
 
+// A bias drift with temperature, fitted jointly: ‖C(r − b − k·ΔT)‖ = 1.
+TEST(GravityNorm, FitsTheBiasTemperatureCoefficient) {
+  std::mt19937_64 rng(21);
+  const Truth t = make_truth(rng);
+  const Eigen::Vector3d k(0.5e-3, -0.4e-3, 0.3e-3);  // g/°C
+  const auto u = random_units(30, rng);
+  auto poses = simulate(t, u, 0.002, 100, 1.0, rng);
+  std::uniform_real_distribution<double> temp(10.0, 40.0);
+  double mean_t = 0.0;
+  for (auto& p : poses) {
+    p.temp_c = temp(rng);
+    p.mean += k * (p.temp_c - 25.0);
+    mean_t += p.temp_c / 30.0;
+  }
+  const auto fit = calibrate_gravity_norm(poses);
+  ASSERT_TRUE(fit.ok()) << fit.status().message();
+  ASSERT_TRUE(fit->temperature.fitted);
+  EXPECT_NEAR(fit->temperature.reference_c, mean_t, 1e-9);
+  EXPECT_EQ(fit->dof, 30 - 12);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(fit->temperature.coefficient[i], k[i], 4.0 * fit->temperature.coefficient_sigma[i]);
+    EXPECT_LT(fit->temperature.coefficient_sigma[i], 0.1e-3);
+    // The bias is the one at the reference temperature.
+    EXPECT_NEAR(fit->bias[i], t.b[i] + k[i] * (mean_t - 25.0), 4.0 * fit->bias_sigma[i]);
+  }
+  // Without the drift term the same poses do not fit: poses are dropped as
+  // outliers and what is left still scatters beyond its noise.
+  GravityNormOptions off;
+  off.temperature = TemperatureModel::kOff;
+  const auto plain = calibrate_gravity_norm(poses, off);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_FALSE(plain->temperature.fitted);
+  EXPECT_TRUE(fit->dropped.empty());
+  EXPECT_GE(plain->dropped.size(), 3u);
+  EXPECT_GT(plain->chi2 / plain->dof, 3.0 * fit->chi2 / fit->dof);
+  // kOn: every pose needs a temperature; one temperature cannot give a drift.
+  GravityNormOptions on;
+  on.temperature = TemperatureModel::kOn;
+  auto missing = poses;
+  missing[3].temp_c = std::nan("");
+  EXPECT_EQ(calibrate_gravity_norm(missing, on).status().code(), StatusCode::kInvalidArgument);
+  auto constant = poses;
+  for (auto& p : constant) p.temp_c = 25.0;
+  GravityNormDiagnostics diag;
+  EXPECT_EQ(calibrate_gravity_norm(constant, on, &diag).status().code(),
+            StatusCode::kRankDeficient);
+  EXPECT_NE(diag.message.find("k_x"), std::string::npos) << diag.message;
+}
+
 TEST(GravityNorm, RefusesBadInput) {
   std::mt19937_64 rng(10);
   const Truth t = make_truth(rng);

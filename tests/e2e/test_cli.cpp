@@ -253,6 +253,24 @@ TEST_F(Cli, KnownOrientationFitsDriftAndWritesResiduals) {
   EXPECT_FALSE(fs::exists(path("x.json")));
 }
 
+// Held by hand while warming up: the fixture-free fit takes the drift too.
+TEST_F(Cli, GravityNormFitsTheDrift) {
+  ASSERT_EQ(run("simulate --preset mems-3axis --seed 5 --poses 24 --temp-drift 0.15 --bias-tc "
+                "0.0005 --out warm.csv")
+                .code,
+            0);
+  const Outcome r =
+      run("calibrate --input warm.csv --out warm.json --truth warm.truth.json --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "gravity-norm");
+  ASSERT_TRUE(j["parameters"].contains("k_x")) << r.out;
+  EXPECT_LT(j["max_error_over_sigma"].get<double>(), 4.0) << r.out;
+  const Outcome off = run("calibrate --input warm.csv --out warm2.json --temperature off --json");
+  ASSERT_EQ(off.code, 0) << off.err;
+  EXPECT_FALSE(nlohmann::json::parse(off.out)["parameters"].contains("k_x"));
+}
+
 // apply: one row per input row, the contract's columns, and calibrated
 // readings that match the fixture's known orientation in the still poses.
 TEST_F(Cli, ApplyWritesTheContractColumnsForEachModel) {
@@ -455,8 +473,8 @@ TEST_F(Cli, UndeterminedIsExit3AndWritesNothing) {
   std::string rows = "t,ax,ay,az,pose,ref_x,ref_y,ref_z\n";
   for (int p = 0; p < 8; ++p) {
     const double a = p * 3.14159265358979 / 4.0;
-    for (int k = 0; k < 20; ++k) {
-      const double t = p * 2.0 + k * 0.01, n = ((k * 7) % 5 - 2) * 1e-4;
+    for (int k = 0; k < 300; ++k) {
+      const double t = p * 4.0 + k * 0.01, n = ((k * 7) % 5 - 2) * 1e-4;
       rows += std::to_string(t) + ",0.01," + std::to_string(std::sin(a) + n) + "," +
               std::to_string(std::cos(a) - n) + "," + std::to_string(p) + ",0," +
               std::to_string(std::sin(a)) + "," + std::to_string(std::cos(a)) + "\n";
@@ -465,6 +483,7 @@ TEST_F(Cli, UndeterminedIsExit3AndWritesNothing) {
   write("circle.csv", rows);
   r = run("calibrate --input circle.csv --out circle.json");
   EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("8 poses leave"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("M_xx"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("x up"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(path("circle.json")));

@@ -95,6 +95,12 @@ struct Outcome {
       residual;
 };
 
+calibration::TemperatureModel temperature_model(const CalibrateOptions& o) {
+  return o.temperature == "on"    ? calibration::TemperatureModel::kOn
+         : o.temperature == "off" ? calibration::TemperatureModel::kOff
+                                  : calibration::TemperatureModel::kAuto;
+}
+
 double parse_fixture_error(const std::string& s) {
   double v = 0.0;
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
@@ -112,11 +118,26 @@ calibration::KnownOrientationOptions known_options(const CalibrateOptions& o) {
   } else {
     k.orientation_sigma_deg = parse_fixture_error(o.fixture_error_deg);
   }
-  k.temperature = o.temperature == "on"    ? calibration::TemperatureModel::kOn
-                  : o.temperature == "off" ? calibration::TemperatureModel::kOff
-                                           : calibration::TemperatureModel::kAuto;
+  k.temperature = temperature_model(o);
   k.target = target_of(o);
   return k;
+}
+
+// A fitted bias drift: a summary row per axis and the JSON's "temperature".
+void add_temperature(const calibration::TemperatureTerms& t, const std::vector<std::string>& axes,
+                     Outcome& out) {
+  if (!t.fitted) return;
+  nlohmann::ordered_json j = {{"reference_c", t.reference_c}};
+  std::vector<double> k, ks;
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    k.push_back(t.coefficient[ii]);
+    ks.push_back(t.coefficient_sigma[ii]);
+    out.rows.push_back({"k_" + axes[i], t.coefficient[ii], t.coefficient_sigma[ii]});
+  }
+  j["bias_per_c"] = k;
+  j["bias_per_c_sigma"] = ks;
+  out.extra["temperature"] = j;
 }
 
 // The common part of the three known-orientation fits in the JSON and the
@@ -136,20 +157,7 @@ void add_known_fit(const calibration::KnownOrientationFit& f, const std::vector<
     for (const Eigen::Vector3d& v : f.orientation_error) e.push_back(v.norm() / kDeg);
     out.extra["fixture_error_deg"] = e;
   }
-  if (f.temperature.fitted) {
-    nlohmann::ordered_json t = {{"reference_c", f.temperature.reference_c}};
-    std::vector<double> k, ks;
-    for (std::size_t i = 0; i < axes.size(); ++i) {
-      const auto ii = static_cast<Eigen::Index>(i);
-      k.push_back(f.temperature.coefficient[ii]);
-      ks.push_back(f.temperature.coefficient_sigma[ii]);
-      out.rows.push_back(
-          {"k_" + axes[i], f.temperature.coefficient[ii], f.temperature.coefficient_sigma[ii]});
-    }
-    t["bias_per_c"] = k;
-    t["bias_per_c_sigma"] = ks;
-    out.extra["temperature"] = t;
-  }
+  add_temperature(f.temperature, axes, out);
   out.suggested = f.diagnostics.suggested_orientations;
   out.poses_to_target = f.diagnostics.poses_to_target;
   out.dropped = f.dropped;
@@ -314,10 +322,11 @@ Outcome calibrate_2axis_ellipse(const std::vector<PoseEstimate>& poses, const Ca
 // Fixture-free: only |C·(r − b)| = g is known of each pose (docs/calibration.md).
 Outcome calibrate_gravity_norm(const std::vector<PoseEstimate>& poses, const CalibrateOptions& o) {
   std::vector<calibration::PoseObservation> obs;
-  for (const PoseEstimate& p : poses) obs.push_back({p.mean, p.mean_sigma, p.samples});
+  for (const PoseEstimate& p : poses) obs.push_back({p.mean, p.mean_sigma, p.samples, p.temp_c});
   calibration::GravityNormOptions options;
   options.gravity = o.gravity;
   options.target = target_of(o);
+  options.temperature = temperature_model(o);
   calibration::GravityNormDiagnostics diag;
   const Result<calibration::GravityNormResult> fit =
       calibration::calibrate_gravity_norm(obs, options, &diag);
@@ -338,6 +347,7 @@ Outcome calibrate_gravity_norm(const std::vector<PoseEstimate>& poses, const Cal
   cal.three.correction = fit->correction;
   cal.residual_rms = fit->residual_rms;
   add_3axis_rows(cal.three, out.rows);
+  add_temperature(fit->temperature, {"x", "y", "z"}, out);
   out.extra["frame"] =
       "correction is upper triangular: the calibrated x axis is the sensor's x axis, y lies in "
       "the sensor's x-y plane (docs/calibration.md)";
@@ -351,11 +361,13 @@ Outcome calibrate_gravity_norm(const std::vector<PoseEstimate>& poses, const Cal
   out.suggested = fit->diagnostics.suggested_orientations;
   out.poses_to_target = fit->diagnostics.poses_to_target;
   out.dropped = fit->dropped;
-  const Eigen::Matrix3d corr = fit->correction;
-  const Eigen::Vector3d bias = fit->bias;
+  const auto f = std::make_shared<calibration::GravityNormResult>(*fit);
   out.residual_columns = {"res_norm"};
-  out.residual = [corr, bias](std::size_t, const Eigen::Vector3d& r, double) {
-    return std::vector<double>{(corr * (r - bias)).norm() - 1.0};
+  out.residual = [f](std::size_t, const Eigen::Vector3d& r, double temp_c) {
+    Eigen::Vector3d b = f->bias;
+    if (f->temperature.fitted)
+      b += Eigen::Vector3d(f->temperature.coefficient) * temp_delta(f->temperature, temp_c);
+    return std::vector<double>{(f->correction * (r - b)).norm() - 1.0};
   };
   return out;
 }

@@ -35,6 +35,7 @@ using Row9 = Eigen::Matrix<double, 1, 9>;
 struct Params {
   double b[3] = {0.0, 0.0, 0.0};
   double c[6] = {1.0, 0.0, 0.0, 1.0, 0.0, 1.0};
+  double k[3] = {0.0, 0.0, 0.0};  // bias drift per °C (0 unless fitted)
 
   Eigen::Matrix3d C() const {
     Eigen::Matrix3d m;
@@ -42,6 +43,7 @@ struct Params {
     return m;
   }
   Eigen::Vector3d bias() const { return {b[0], b[1], b[2]}; }
+  Eigen::Vector3d drift() const { return {k[0], k[1], k[2]}; }
 };
 
 // Indices (row, column) of the six entries of c.
@@ -77,13 +79,14 @@ Row9 jacobian_row(const Params& p, const Eigen::Vector3d& r) {
 
 // Residual of one pose for Ceres: (‖C(r − b)‖ − 1) / σ.
 struct NormResidual {
-  NormResidual(const Eigen::Vector3d& r, double sigma) : r_(r), inv_sigma_(1.0 / sigma) {}
+  NormResidual(const Eigen::Vector3d& r, double dt, double sigma)
+      : r_(r), dt_(dt), inv_sigma_(1.0 / sigma) {}
 
   template <typename T>
-  bool operator()(const T* b, const T* c, T* residual) const {
-    const T d0 = T(r_[0]) - b[0];
-    const T d1 = T(r_[1]) - b[1];
-    const T d2 = T(r_[2]) - b[2];
+  bool operator()(const T* b, const T* c, const T* k, T* residual) const {
+    const T d0 = T(r_[0]) - b[0] - k[0] * T(dt_);
+    const T d1 = T(r_[1]) - b[1] - k[1] * T(dt_);
+    const T d2 = T(r_[2]) - b[2] - k[2] * T(dt_);
     const T v0 = c[0] * d0 + c[1] * d1 + c[2] * d2;
     const T v1 = c[3] * d1 + c[4] * d2;
     const T v2 = c[5] * d2;
@@ -94,6 +97,7 @@ struct NormResidual {
 
  private:
   Eigen::Vector3d r_;
+  double dt_;  // temperature − reference, °C
   double inv_sigma_;
 };
 
@@ -261,13 +265,18 @@ Mat9 information(const Params& p, const std::vector<Eigen::Vector3d>& r) {
 
 // D-optimal next orientations and the poses left to `target`, from the
 // linearisation at p with every future pose at radial noise `sigma` (g).
-void plan(const Params& p, const Mat9& info_unit, double sigma, const UncertaintyTarget& target,
-          GravityNormDiagnostics* diag) {
+// `info_unit` is 9×9, or 12×12 with the drift (future poses then at the
+// reference temperature: they add nothing to the drift columns).
+void plan(const Params& p, const Eigen::MatrixXd& info_unit, double sigma,
+          const UncertaintyTarget& target, GravityNormDiagnostics* diag) {
   const Eigen::Matrix3d m = p.C().inverse();
   const Eigen::Vector3d b = p.bias();
+  const Eigen::Index cols = info_unit.cols();
   std::vector<Eigen::MatrixXd> blocks;
   for (const OrientationCandidate& c : cube_orientations()) {
-    blocks.emplace_back(jacobian_row(p, m * c.u + b) / sigma);
+    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(1, cols);
+    j.leftCols<9>() = jacobian_row(p, m * c.u + b) / sigma;
+    blocks.push_back(std::move(j));
   }
   const Eigen::MatrixXd info = info_unit / (sigma * sigma);
   diag->suggested_orientations.clear();
@@ -275,8 +284,10 @@ void plan(const Params& p, const Mat9& info_unit, double sigma, const Uncertaint
     diag->suggested_orientations.push_back(cube_orientations()[i].name);
   }
   Vec9 value;
-  Mat9 g;
-  derived_with_jacobian(p, &value, &g);
+  Mat9 g9;
+  derived_with_jacobian(p, &value, &g9);
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(kP, cols);
+  g.leftCols<9>() = g9;
   Eigen::VectorXd t(kP);
   for (int i = 0; i < kP; ++i) {
     t[i] = i < 3 ? target.bias_g : (i < 6 ? target.scale * value[i] : target.angle_rad);
@@ -387,8 +398,8 @@ struct Fit {
 };
 
 std::unique_ptr<Fit> solve(const Params& start, const std::vector<Eigen::Vector3d>& r,
-                           const std::vector<double>& sigma, Loss loss, double loss_scale,
-                           int max_iterations) {
+                           const std::vector<double>& dt, const std::vector<double>& sigma,
+                           Loss loss, double loss_scale, int max_iterations, bool fit_temperature) {
   auto fit = std::make_unique<Fit>();
   fit->p = start;
   if (loss == Loss::kHuber) fit->loss = std::make_unique<ceres::HuberLoss>(loss_scale);
@@ -397,10 +408,11 @@ std::unique_ptr<Fit> solve(const Params& start, const std::vector<Eigen::Vector3
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   fit->problem = std::make_unique<ceres::Problem>(po);
   for (std::size_t i = 0; i < r.size(); ++i) {
-    fit->problem->AddResidualBlock(
-        new ceres::AutoDiffCostFunction<NormResidual, 1, 3, 6>(new NormResidual(r[i], sigma[i])),
-        fit->loss.get(), fit->p.b, fit->p.c);
+    fit->problem->AddResidualBlock(new ceres::AutoDiffCostFunction<NormResidual, 1, 3, 6, 3>(
+                                       new NormResidual(r[i], dt[i], sigma[i])),
+                                   fit->loss.get(), fit->p.b, fit->p.c, fit->p.k);
   }
+  if (!fit_temperature && !r.empty()) fit->problem->SetParameterBlockConstant(fit->p.k);
   ceres::Solver::Summary summary;
   fit->converged = impl::solve_quietly(fit->problem.get(), max_iterations, 1e-14, &summary);
   return fit;
@@ -484,6 +496,9 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
       !(options.max_iterations > 0)) {
     return Status(StatusCode::kInvalidArgument, "gravity-norm: options out of domain");
   }
+  if (!(options.min_temp_span_c > 0.0)) {
+    return Status(StatusCode::kInvalidArgument, "gravity-norm: options out of domain");
+  }
   for (const PoseObservation& o : poses) {
     if (!o.mean.allFinite()) {
       return Status(StatusCode::kInvalidArgument, "gravity-norm: non-finite pose mean");
@@ -503,6 +518,24 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   const std::size_t n = obs.size();
   std::vector<Eigen::Vector3d> r(n);
   for (std::size_t i = 0; i < n; ++i) r[i] = obs[i].mean;
+  // Temperatures: the drift k·(T − T_ref) is fitted jointly when they span
+  // enough (or when asked); r stays the raw reading, corrected(p) removes it.
+  std::vector<double> temps(n), dt;
+  for (std::size_t i = 0; i < n; ++i) temps[i] = obs[i].temp_c;
+  double t_ref = 0.0;
+  bool temp_invalid = false;
+  const bool fit_t = fits_temperature(options.temperature, options.min_temp_span_c, temps, &dt,
+                                      &t_ref, &temp_invalid);
+  if (temp_invalid) {
+    return Status(StatusCode::kInvalidArgument,
+                  "gravity-norm: temperature terms need every pose's temperature");
+  }
+  const int np = kP + (fit_t ? 3 : 0);  // parameters solved
+  const auto corrected = [&](const Params& at, const std::vector<std::size_t>& idx) {
+    std::vector<Eigen::Vector3d> out(idx.size());
+    for (std::size_t k = 0; k < idx.size(); ++k) out[k] = r[idx[k]] - at.drift() * dt[idx[k]];
+    return out;
+  };
 
   GravityNormDiagnostics diag;
   // The median radial σ of the poses: the noise a further pose would have.
@@ -570,28 +603,34 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
     for (std::size_t k = 0; k < idx.size(); ++k) out[k] = r[idx[k]];
     return out;
   };
+  const auto subset_dt = [&](const std::vector<std::size_t>& idx) {
+    std::vector<double> out(idx.size());
+    for (std::size_t k = 0; k < idx.size(); ++k) out[k] = dt[idx[k]];
+    return out;
+  };
   std::vector<std::size_t> used(n);
   std::iota(used.begin(), used.end(), std::size_t{0});
   Params current = start;
   {
-    std::unique_ptr<Fit> f =
-        solve(current, r, sigmas(current, used), Loss::kHuber, 1.0, options.max_iterations);
+    std::unique_ptr<Fit> f = solve(current, r, dt, sigmas(current, used), Loss::kHuber, 1.0,
+                                   options.max_iterations, fit_t);
     if (f->converged) current = f->p;
   }
   std::vector<std::size_t> dropped;
   for (int round = 0; round < 3; ++round) {
     const std::vector<double> s = sigmas(current, used);
-    std::unique_ptr<Fit> f = solve(current, subset(used), s, Loss::kCauchy, options.cauchy_scale,
-                                   options.max_iterations);
+    std::unique_ptr<Fit> f = solve(current, subset(used), subset_dt(used), s, Loss::kCauchy,
+                                   options.cauchy_scale, options.max_iterations, fit_t);
     if (!f->converged)
       return fail(Status(StatusCode::kNotConverged, "gravity-norm: no convergence"));
     current = f->p;
     const std::vector<double> s2 = sigmas(current, used);
     std::vector<double> z(used.size());
-    for (std::size_t k = 0; k < used.size(); ++k) z[k] = pose_error(current, r[used[k]]) / s2[k];
-    // Robust scatter of the normalised residuals, corrected for the 9
+    const std::vector<Eigen::Vector3d> rc = corrected(current, used);
+    for (std::size_t k = 0; k < used.size(); ++k) z[k] = pose_error(current, rc[k]) / s2[k];
+    // Robust scatter of the normalised residuals, corrected for the
     // parameters fitted; never below 1 (the σ are taken as a floor).
-    const double scatter = robust_scatter(z, kP);
+    const double scatter = robust_scatter(z, np);
     std::vector<std::size_t> keep;
     for (std::size_t k = 0; k < used.size(); ++k) {
       if (std::abs(z[k]) > options.outlier_k * scatter) {
@@ -611,7 +650,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
                        "gravity-norm: more than a third of the poses are outliers"));
   }
   if (used.size() < kGravityNormParams) {
-    diagnose(current, subset(used), typical_sigma(current), options, false, &diag);
+    diagnose(current, corrected(current, used), typical_sigma(current), options, false, &diag);
     return fail(Status(StatusCode::kRankDeficient,
                        "gravity-norm: fewer than 9 poses left after dropping outliers"));
   }
@@ -623,20 +662,53 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   double scatter = 1.0;
   {
     std::vector<double> z(used.size());
-    for (std::size_t k = 0; k < used.size(); ++k) z[k] = pose_error(current, ru[k]) / su[k];
-    scatter = robust_scatter(z, kP);
+    const std::vector<Eigen::Vector3d> rc = corrected(current, used);
+    for (std::size_t k = 0; k < used.size(); ++k) z[k] = pose_error(current, rc[k]) / su[k];
+    scatter = robust_scatter(z, np);
   }
-  std::unique_ptr<Fit> fit =
-      solve(current, ru, su, Loss::kHuber, options.huber_k * scatter, options.max_iterations);
+  std::unique_ptr<Fit> fit = solve(current, ru, subset_dt(used), su, Loss::kHuber,
+                                   options.huber_k * scatter, options.max_iterations, fit_t);
   if (!fit->converged)
     return fail(Status(StatusCode::kNotConverged, "gravity-norm: no convergence"));
   make_diagonal_positive(&fit->p);
   const Params& p = fit->p;
 
-  // 4. Observability at the solution, with the poses actually used.
-  if (!diagnose(p, ru, typical_sigma(p), options, true, &diag)) {
+  // 4. Observability at the solution, with the poses actually used (their
+  // readings corrected for the fitted drift); the drift itself must be
+  // separable from the bias (temperatures not tied to the orientations).
+  const std::vector<Eigen::Vector3d> ruc = corrected(p, used);
+  if (!diagnose(p, ruc, typical_sigma(p), options, true, &diag)) {
     return fail(Status(StatusCode::kRankDeficient,
                        "gravity-norm: the poses leave parameters undetermined"));
+  }
+  if (fit_t) {
+    Eigen::MatrixXd info = Eigen::MatrixXd::Zero(12, 12);
+    for (std::size_t k = 0; k < used.size(); ++k) {
+      Eigen::RowVectorXd row(12);
+      row.head<9>() = jacobian_row(p, ruc[k]);
+      row.tail<3>() = row.head<3>() * dt[used[k]];
+      info += row.transpose() * row;
+    }
+    const Eigen::VectorXd s = predicted_sigma(info, Eigen::MatrixXd::Identity(12, 12)).tail<3>() *
+                              std::sqrt(static_cast<double>(used.size()));
+    std::vector<std::string> weak;
+    const char* names[3] = {"k_x", "k_y", "k_z"};
+    for (int i = 0; i < 3; ++i) {
+      if (s[i] > options.max_dilution) weak.push_back(names[i]);
+    }
+    // The plan with the drift's correlations (they can dominate a scale).
+    plan(p, info, typical_sigma(p), options.target, &diag);
+    if (!weak.empty()) {
+      diag.worst_determined = weak;
+      diag.message =
+          "gravity-norm: the temperatures do not separate the bias drift from the bias "
+          "(" +
+          join(weak) +
+          " undetermined): record poses at several temperatures, or calibrate "
+          "with --temperature off";
+      return fail(Status(StatusCode::kRankDeficient,
+                         "gravity-norm: the temperatures leave the drift undetermined"));
+    }
   }
 
   // 5. Covariance of (b, c) in gravity units.
@@ -646,29 +718,46 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   ceres::Covariance cov(co);
   std::vector<std::pair<const double*, const double*>> blocks = {
       {p.b, p.b}, {p.b, p.c}, {p.c, p.c}};
+  std::vector<const double*> solved = {p.b, p.c};
+  if (fit_t) {
+    blocks.insert(blocks.end(), {{p.b, p.k}, {p.c, p.k}, {p.k, p.k}});
+    solved.push_back(p.k);
+  }
   if (!cov.Compute(blocks, fit->problem.get())) {
     diag.message = "gravity-norm: the covariance is singular";
     return fail(Status(StatusCode::kRankDeficient, "gravity-norm: covariance is singular"));
   }
-  Eigen::Matrix<double, 9, 9, Eigen::RowMajor> cov_rm;
-  if (!cov.GetCovarianceMatrix({p.b, p.c}, cov_rm.data())) {
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cov_rm(np, np);
+  if (!cov.GetCovarianceMatrix(solved, cov_rm.data())) {
     return fail(Status(StatusCode::kInternal, "gravity-norm: covariance block missing"));
   }
-  Mat9 cov_n = cov_rm;
+  // (b, c) marginalised over the drift; the drift's own block.
+  Mat9 cov_n = cov_rm.topLeftCorner<9, 9>();
+  Eigen::Matrix3d cov_k = Eigen::Matrix3d::Zero();
+  if (fit_t) cov_k = cov_rm.bottomRightCorner<3, 3>();
 
   GravityNormResult res;
   double chi2 = 0.0, ss = 0.0;
   for (std::size_t k = 0; k < used.size(); ++k) {
-    const double e = pose_error(p, ru[k]);
+    const double e = pose_error(p, ruc[k]);
     chi2 += (e / su[k]) * (e / su[k]);
     ss += e * e;
   }
   res.chi2 = chi2;
-  res.dof = static_cast<int>(used.size()) - kP;
+  res.dof = static_cast<int>(used.size()) - np;
   res.residual_rms = std::sqrt(ss / static_cast<double>(used.size()));
   const double factor = covariance_factor(options.covariance_scaling, chi2, res.dof);
   res.covariance_scale = factor;
   cov_n *= factor;
+  cov_k *= factor;
+  res.temperature.fitted = fit_t;
+  res.temperature.reference_c = fit_t ? t_ref : 0.0;
+  res.temperature.coefficient = Eigen::VectorXd::Zero(3);
+  res.temperature.coefficient_sigma = Eigen::VectorXd::Zero(3);
+  if (fit_t) {
+    res.temperature.coefficient = p.drift() * g;
+    res.temperature.coefficient_sigma = cov_k.diagonal().cwiseMax(0.0).cwiseSqrt() * g;
+  }
 
   // 6. Back to the readings' unit and to the reported parameters.
   Vec9 unit;
@@ -698,7 +787,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   res.pose_residuals.resize(n);
   res.pose_errors.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    res.pose_errors[i] = pose_error(p, r[i]);
+    res.pose_errors[i] = pose_error(p, r[i] - p.drift() * dt[i]);
     res.pose_residuals[i] = res.pose_errors[i] / radial_sigma(p, obs[i], options.min_sigma);
   }
   res.dropped = std::move(dropped);

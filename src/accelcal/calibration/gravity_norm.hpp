@@ -25,13 +25,16 @@
 // (‖C·(r_i − b)‖ − g) / σ_i, σ_i the pose's radial noise; poses beyond
 // `outlier_k` σ are dropped and the rest re-solved (Huber loss); the
 // covariance comes from ceres::Covariance. Pose sets that cannot determine the
-// parameters are refused from the conditioning of the Jacobian.
+// parameters are refused from the conditioning of the Jacobian. When the
+// poses' temperatures span enough, a bias drift k·(T − T_ref) per axis is
+// fitted jointly: ‖C·(r − b − k·(T − T_ref))‖ = g.
 #pragma once
 
 #include <Eigen/Core>
 
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -49,6 +52,7 @@ struct PoseObservation {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   Eigen::Vector3d mean_sigma = Eigen::Vector3d::Zero();
   std::size_t samples = 0;  ///< samples behind the mean (reported only)
+  double temp_c = std::numeric_limits<double>::quiet_NaN();  ///< °C; NaN: unknown
 };
 
 struct GravityNormOptions {
@@ -73,6 +77,10 @@ struct GravityNormOptions {
   int max_iterations = 100;
   /// The uncertainty the pose plan in the diagnostics aims at.
   UncertaintyTarget target;
+  /// Bias drift k·(T − T_ref) per axis: fitted jointly with the 9 when the
+  /// poses' temperatures span min_temp_span_c (kAuto), always (kOn) or never.
+  TemperatureModel temperature = TemperatureModel::kAuto;
+  double min_temp_span_c = 10.0;
 };
 
 /// Number of identifiable parameters.
@@ -135,6 +143,9 @@ struct GravityNormResult {
   std::vector<std::size_t> dropped;
   std::size_t poses_used = 0;
   std::size_t samples_used = 0;  ///< Σ samples of the used poses
+  /// The bias drift (readings' unit per °C); `bias` is the bias at
+  /// temperature.reference_c (the used poses' mean) when it is fitted.
+  TemperatureTerms temperature;
   GravityNormDiagnostics diagnostics;
 
   /// The forward model r = M·u + b (M = correction⁻¹) in the convention frame.
@@ -144,11 +155,13 @@ struct GravityNormResult {
 /// Calibrates from unknown-orientation poses.
 /// Returns:
 ///  - kInvalidArgument: gravity not > 0, a non-finite mean, a negative or
-///    non-finite σ, or options out of domain;
+///    non-finite σ, options out of domain, or TemperatureModel::kOn with a
+///    pose without temperature;
 ///  - kRankDeficient: fewer than 9 poses (9 needed, 12 or more recommended),
 ///    or poses that leave parameters undetermined (all on one circle, i.e.
 ///    rotations about one axis; bunched together), or too few left after
-///    dropping outliers; `diagnostics` (when given) names the parameters and
+///    dropping outliers, or temperatures that do not separate the drift
+///    from the bias; `diagnostics` (when given) names the parameters and
 ///    the orientations to add;
 ///  - kNotConverged: Ceres did not converge, or more than a third of the
 ///    poses disagree with the rest (not one sensor on one sphere);

@@ -460,7 +460,16 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
                 std::string(buf) + " leave " + join(diag.worst_determined) + " undetermined (" +
                     Model::advice() + "); add poses with " + join(diag.suggested_orientations));
   };
-  if (!started || !determined || static_cast<int>(n * Model::kD) <= params) return refuse(used);
+  if (static_cast<int>(n * Model::kD) <= params) {
+    // Too few equations: the geometry may be fine, the count is not.
+    const int need = params / Model::kD + 1;
+    return fail(StatusCode::kRankDeficient, "known-orientation: too few poses",
+                std::to_string(n) + " poses give " + std::to_string(n * Model::kD) +
+                    " equations for " + std::to_string(params) + " parameters; at least " +
+                    std::to_string(need) + " are needed, more for an uncertainty (" +
+                    Model::advice() + "); add poses with " + join(diag.suggested_orientations));
+  }
+  if (!started || !determined) return refuse(used);
 
   // Robust solve on all poses, then drop the poses that stay far off.
   std::unique_ptr<State<Model>> cur =
@@ -640,25 +649,14 @@ Status check_options(const KnownOrientationOptions& o) {
 // the mean; an error for kOn without temperatures.
 Status prepare_temperature(const KnownOrientationOptions& o, const std::vector<double>& temps,
                            std::vector<PoseData>& d, bool* fit, double* reference) {
-  bool all = !temps.empty();
-  double lo = 0.0, hi = 0.0, sum = 0.0;
-  for (std::size_t i = 0; i < temps.size(); ++i) {
-    if (!std::isfinite(temps[i])) {
-      all = false;
-      continue;
-    }
-    lo = i == 0 ? temps[i] : std::min(lo, temps[i]);
-    hi = i == 0 ? temps[i] : std::max(hi, temps[i]);
-    sum += temps[i];
-  }
-  if (o.temperature == TemperatureModel::kOn && !all) {
+  std::vector<double> offsets;
+  bool invalid = false;
+  *fit = fits_temperature(o.temperature, o.min_temp_span_c, temps, &offsets, reference, &invalid);
+  if (invalid) {
     return Status(StatusCode::kInvalidArgument,
                   "known-orientation: temperature terms need every pose's temperature");
   }
-  *fit = o.temperature == TemperatureModel::kOn ||
-         (o.temperature == TemperatureModel::kAuto && all && hi - lo >= o.min_temp_span_c);
-  *reference = *fit ? sum / static_cast<double>(temps.size()) : 0.0;
-  for (std::size_t i = 0; i < d.size(); ++i) d[i].dt = *fit ? temps[i] - *reference : 0.0;
+  for (std::size_t i = 0; i < d.size(); ++i) d[i].dt = offsets[i];
   return Status::Ok();
 }
 

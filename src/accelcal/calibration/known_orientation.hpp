@@ -40,13 +40,6 @@
 
 namespace accelcal::calibration {
 
-/// Whether the bias temperature coefficients are estimated.
-enum class TemperatureModel {
-  kAuto,  ///< when every pose has a temperature and they span min_temp_span_c
-  kOff,
-  kOn,  ///< always (kInvalidArgument when a pose has no temperature)
-};
-
 struct KnownOrientationOptions {
   /// The local gravity magnitude in the readings' unit (1 for g).
   double gravity = 1.0;
@@ -112,15 +105,6 @@ struct KnownPose3 {
   Eigen::Vector3d mean_sigma = Eigen::Vector3d::Zero();
   std::size_t samples = 0;
   double temp_c = kNoTemperature;
-};
-
-/// The bias drift b(T) = b + coefficient·(T − reference_c), readings' unit
-/// per °C; `fitted` false (and the rest zero) when not estimated.
-struct TemperatureTerms {
-  bool fitted = false;
-  double reference_c = 0.0;  ///< mean temperature of the used poses
-  Eigen::VectorXd coefficient;
-  Eigen::VectorXd coefficient_sigma;
 };
 
 /// How well the poses determine the parameters; filled on success and on a

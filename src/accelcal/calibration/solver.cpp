@@ -24,6 +24,28 @@ double covariance_factor(CovarianceScaling scaling, double chi2, int dof) {
   return 1.0;
 }
 
+bool fits_temperature(TemperatureModel model, double min_span_c, const std::vector<double>& temps,
+                      std::vector<double>* offsets, double* reference, bool* invalid) {
+  const bool all = !temps.empty() && std::all_of(temps.begin(), temps.end(),
+                                                 [](double t) { return std::isfinite(t); });
+  *invalid = model == TemperatureModel::kOn && !all;
+  bool fit = false;
+  *reference = 0.0;
+  if (all) {
+    const auto [lo, hi] = std::minmax_element(temps.begin(), temps.end());
+    fit = model == TemperatureModel::kOn ||
+          (model == TemperatureModel::kAuto && *hi - *lo >= min_span_c);
+  }
+  if (fit) {
+    for (double t : temps) *reference += t / static_cast<double>(temps.size());
+  }
+  offsets->assign(temps.size(), 0.0);
+  if (fit) {
+    for (std::size_t i = 0; i < temps.size(); ++i) (*offsets)[i] = temps[i] - *reference;
+  }
+  return fit;
+}
+
 double median_abs(std::vector<double> v) {
   if (v.empty()) return 0.0;
   for (double& x : v) x = std::abs(x);

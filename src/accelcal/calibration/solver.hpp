@@ -1,6 +1,9 @@
 // accelcal::calibration: what every least-squares calibrator shares — how its
-// covariance is scaled, and the robust statistics behind outlier rejection.
+// covariance is scaled, the bias temperature terms, and the robust statistics
+// behind outlier rejection.
 #pragma once
+
+#include <Eigen/Core>
 
 #include <vector>
 
@@ -17,6 +20,29 @@ enum class CovarianceScaling {
   /// Always scale by the reduced χ² (needs more residuals than parameters).
   kResidualScatter,
 };
+
+/// Whether the bias temperature coefficients are estimated.
+enum class TemperatureModel {
+  kAuto,  ///< when every pose has a temperature and they span min_temp_span_c
+  kOff,
+  kOn,  ///< always (kInvalidArgument when a pose has no temperature)
+};
+
+/// The bias drift b(T) = b + coefficient·(T − reference_c), readings' unit
+/// per °C; `fitted` false (and the rest zero) when not estimated.
+struct TemperatureTerms {
+  bool fitted = false;
+  double reference_c = 0.0;  ///< mean temperature of the poses given (dropped ones included)
+  Eigen::VectorXd coefficient;
+  Eigen::VectorXd coefficient_sigma;
+};
+
+/// Whether the drift is fitted, from the poses' temperatures (NaN: none):
+/// kOn always, kAuto when every pose has one and they span `min_span_c`.
+/// Fills `offsets` with T_i − T_ref (T_ref, their mean, in `reference`; all 0
+/// when not fitted). kInvalidArgument: kOn and a pose without temperature.
+bool fits_temperature(TemperatureModel model, double min_span_c, const std::vector<double>& temps,
+                      std::vector<double>* offsets, double* reference, bool* invalid);
 
 /// The factor applied to the σ-based covariance for a fit with `chi2` over
 /// `dof` degrees of freedom (1 when dof ≤ 0).
