@@ -2,3 +2,23 @@
 accelcal_add_test(test_cli SOURCES test_cli.cpp LIBS accelcal::io)
 target_compile_definitions(test_cli PRIVATE ACCELCAL_TOOL="$<TARGET_FILE:accelcal>")
 add_dependencies(test_cli accelcal)
+
+# accelcal report, and its rendering in a real headless browser (Debian's chromium; installed by
+# tools/install-deps.sh --dev). CI requires the browser so the rendering test cannot drop out.
+accelcal_add_test(test_report SOURCES test_report.cpp)
+target_compile_definitions(test_report PRIVATE ACCELCAL_TOOL="$<TARGET_FILE:accelcal>")
+add_dependencies(test_report accelcal)
+find_program(ACCELCAL_CHROMIUM NAMES chromium chromium-browser)
+if(DEFINED ENV{CI} AND "$ENV{CI}" STREQUAL "true")
+  set(_require_browser ON)
+else()
+  set(_require_browser OFF)
+endif()
+option(ACCELCAL_REQUIRE_BROWSER "fail to configure without chromium for the report test"
+       ${_require_browser})
+if(ACCELCAL_CHROMIUM)
+  target_compile_definitions(test_report PRIVATE ACCELCAL_CHROMIUM="${ACCELCAL_CHROMIUM}")
+elseif(ACCELCAL_REQUIRE_BROWSER)
+  message(FATAL_ERROR "chromium not found: the report's rendering test needs it "
+                      "(tools/install-deps.sh --dev installs it)")
+endif()

@@ -271,6 +271,27 @@ TEST_F(Cli, GravityNormFitsTheDrift) {
   EXPECT_FALSE(nlohmann::json::parse(off.out)["parameters"].contains("k_x"));
 }
 
+// A progress bar on stderr when it is a terminal (run under script(1), which
+// gives the command a pseudo-terminal), and nothing of the sort otherwise.
+TEST_F(Cli, ProgressBarOnlyOnATerminal) {
+  ASSERT_EQ(
+      run("simulate --preset mems-3axis --mode fixture --rate 1000 --seed 2 --out big.csv").code,
+      0);
+  const Outcome cal = run("calibrate --input big.csv --out big.json");
+  ASSERT_EQ(cal.code, 0) << cal.err;
+  EXPECT_EQ(cal.err.find('\r'), std::string::npos) << cal.err;
+  const Outcome plain = run("apply --cal big.json --input big.csv --out out.csv");
+  ASSERT_EQ(plain.code, 0);
+  EXPECT_EQ(plain.err.find('\r'), std::string::npos);
+  const std::string tty = "script -q -e -c \"'" + std::string(ACCELCAL_TOOL) +
+                          "' apply --cal big.json --input big.csv --out out2.csv\" typescript";
+  ASSERT_EQ(std::system(("cd '" + dir_.string() + "' && " + tty + " >/dev/null").c_str()), 0);
+  const std::string seen = slurp(path("typescript"));
+  EXPECT_NE(seen.find("\rapply ["), std::string::npos) << seen;
+  EXPECT_NE(seen.find("%"), std::string::npos) << seen;
+  EXPECT_EQ(slurp(path("out.csv")), slurp(path("out2.csv")));  // the bar is not in the data
+}
+
 // apply: one row per input row, the contract's columns, and calibrated
 // readings that match the fixture's known orientation in the still poses.
 TEST_F(Cli, ApplyWritesTheContractColumnsForEachModel) {

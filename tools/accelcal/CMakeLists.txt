@@ -1,7 +1,18 @@
 find_package(CLI11 2 REQUIRED)
 
 # One source file per subcommand; main.cpp registers them.
-add_executable(accelcal main.cpp cmd_simulate.cpp cmd_calibrate.cpp cmd_apply.cpp cmd_fit_transient.cpp poses.cpp truth.cpp)
+add_executable(
+  accelcal
+  main.cpp
+  cmd_simulate.cpp
+  cmd_calibrate.cpp
+  cmd_apply.cpp
+  cmd_fit_transient.cpp
+  cmd_report.cpp
+  poses.cpp
+  progress.cpp
+  truth.cpp
+  svg.cpp)
 # build/<preset>/bin/accelcal: the path the README and the end-to-end tests use.
 set_target_properties(accelcal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(accelcal PRIVATE accelcal::core accelcal::io accelcal::simulation

@@ -21,6 +21,7 @@
 #include "accelcal/io/recording.hpp"
 #include "accelcal/orientation.hpp"
 #include "command.hpp"
+#include "progress.hpp"
 
 namespace accelcal::tool {
 namespace {
@@ -147,7 +148,10 @@ int run_apply(const ApplyOptions& o) {
   std::size_t clamped = 0, undefined = 0;
   io::Sample s;
   double row[8];
+  Progress bar("apply");
+  std::uint64_t rows = 0;
   while (reader.next(s)) {
+    if ((++rows & 0xffff) == 0) bar.update(reader.bytes_consumed(), reader.size_hint());
     if (axes == 1) {
       const Result<Axis1Angle<double>> a = invert_axis1(p1, s.ax);
       if (!a.ok()) throw ToolError(kExitInternal, "1-axis inversion failed");
@@ -176,6 +180,7 @@ int run_apply(const ApplyOptions& o) {
     }
   }
   out.commit();
+  bar.finish();
   if (clamped > 0)
     std::cerr << "warning: " << clamped << " readings beyond +-1 g were clamped (alpha 0 or 180)\n";
   if (undefined > 0)

@@ -24,6 +24,7 @@
 #include "accelcal/io/recording.hpp"
 #include "command.hpp"
 #include "poses.hpp"
+#include "progress.hpp"
 
 namespace accelcal::tool {
 namespace {
@@ -452,7 +453,11 @@ int run_calibrate(const CalibrateOptions& o) {
   if (o.temperature != "auto" && o.temperature != "on" && o.temperature != "off")
     throw ToolError(kExitBadInput,
                     "--temperature must be auto, on or off, not '" + o.temperature + "'");
-  const io::Recording rec = io::read_recording(o.input);
+  Progress bar("calibrate: reading");
+  const io::Recording rec = io::read_recording(
+      o.input,
+      [&bar](std::uint64_t done, std::optional<std::uint64_t> total) { bar.update(done, total); });
+  bar.finish();
   for (const std::string& w : rec.warnings) std::cerr << "warning: " << w << "\n";
   if (rec.size() == 0)
     throw ToolError(kExitBadInput, rec.source + ": the recording has no samples");

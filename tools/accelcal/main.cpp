@@ -13,9 +13,11 @@ Subcommand register_simulate(CLI::App& parent);
 Subcommand register_calibrate(CLI::App& parent);
 Subcommand register_apply(CLI::App& parent);
 Subcommand register_fit_transient(CLI::App& parent);
+Subcommand register_report(CLI::App& parent);
 
 std::vector<Registrar> subcommands() {
-  return {register_simulate, register_calibrate, register_apply, register_fit_transient};
+  return {register_simulate, register_calibrate, register_apply, register_fit_transient,
+          register_report};
 }
 
 }  // namespace accelcal::tool

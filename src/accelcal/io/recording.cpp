@@ -531,15 +531,19 @@ std::size_t RecordingReader::next_chunk(Recording& chunk, std::size_t max_rows) 
   return n;
 }
 
-Recording read_recording(RecordingReader& reader) {
+Recording read_recording(RecordingReader& reader, const ReadProgress& progress) {
   Recording rec;
   rec.source = reader.source();
   rec.layout = reader.layout();
   const std::uint64_t start = reader.bytes_consumed();
   constexpr std::size_t kProbeRows = 4096;
   Sample s;
+  constexpr std::size_t kProgressRows = 1 << 16;
   while (reader.next(s)) {
     rec.push_back(s);
+    if (progress && rec.size() % kProgressRows == 0) {
+      progress(reader.bytes_consumed(), reader.size_hint());
+    }
     // Reserve once from the bytes per row seen so far, so the columns do not
     // double their way up (which would briefly need three times the memory).
     if (rec.size() == kProbeRows) {
@@ -557,9 +561,9 @@ Recording read_recording(RecordingReader& reader) {
   return rec;
 }
 
-Recording read_recording(const std::string& path) {
+Recording read_recording(const std::string& path, const ReadProgress& progress) {
   RecordingReader reader(path);
-  return read_recording(reader);
+  return read_recording(reader, progress);
 }
 
 Recording parse_recording(std::string text, std::string name) {

@@ -20,6 +20,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
 #include <limits>
 #include <memory>
@@ -151,9 +152,13 @@ class RecordingReader {
 };
 
 /// The whole recording at `path` ("-" = stdin).
-Recording read_recording(const std::string& path);
+/// Called while a recording loads: bytes read so far and, when known, the
+/// input's size (a file; not a pipe). For progress bars.
+using ReadProgress = std::function<void(std::uint64_t done, std::optional<std::uint64_t> total)>;
+
+Recording read_recording(const std::string& path, const ReadProgress& progress = {});
 /// The rest of `reader`'s samples.
-Recording read_recording(RecordingReader& reader);
+Recording read_recording(RecordingReader& reader, const ReadProgress& progress = {});
 /// From text in memory (tests, tools that already hold the bytes).
 Recording parse_recording(std::string text, std::string name);
 
