@@ -20,7 +20,7 @@ packages=(
 check_only=0
 for arg in "$@"; do
   case "$arg" in
-    --dev) packages+=(clang-format clang libclang-rt-14-dev chromium fonts-liberation) ;;
+    --dev) packages+=(clang-format clang libclang-rt-14-dev chromium fonts-liberation time) ;;
     --cross)
       packages+=(gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi
                  qemu-system-arm qemu-user g++-aarch64-linux-gnu g++-arm-linux-gnueabihf)

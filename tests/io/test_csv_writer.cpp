@@ -69,6 +69,56 @@ TEST(io_CsvWriter, FormatDoubleIsShortestAndRoundTrips) {
   }
 }
 
+std::string fixed_text(double v, int decimals) {
+  char buf[40];
+  return std::string(buf, format_fixed(buf, v, decimals));
+}
+
+TEST(io_CsvWriter, FormatFixedRoundsToItsDecimals) {
+  EXPECT_EQ(fixed_text(1.5, 3), "1.500");
+  EXPECT_EQ(fixed_text(-0.25, 1), "-0.3");  // half away from zero
+  EXPECT_EQ(fixed_text(0.0, 2), "0.00");
+  EXPECT_EQ(fixed_text(-0.0, 2), "0.00");
+  EXPECT_EQ(fixed_text(-1e-9, 7), "-0.0000000");
+  EXPECT_EQ(fixed_text(179.999996, 5), "180.00000");
+  EXPECT_EQ(fixed_text(42.0, 0), "42");
+  EXPECT_EQ(fixed_text(0.05, 9), "0.050000000");
+  // Out of its range it is the shortest form.
+  EXPECT_EQ(fixed_text(1e20, 7), format_double(1e20));
+  EXPECT_EQ(fixed_text(std::numeric_limits<double>::infinity(), 3),
+            format_double(std::numeric_limits<double>::infinity()));
+  EXPECT_EQ(fixed_text(0.1, -1), "0.1");
+  // Property: parsing the text back is within half a unit of the last digit.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> mag(-8.0, 6.0);
+  std::string text = "t,ax\n";
+  std::vector<double> want;
+  for (int i = 0; i < 20000; ++i) {
+    const double v = (i % 2 ? -1.0 : 1.0) * std::pow(10.0, mag(rng));
+    want.push_back(v);
+    text += "0," + fixed_text(v, 7) + "\n";
+  }
+  const Recording r = parse_recording(text, "f");
+  ASSERT_EQ(r.ax.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    ASSERT_LE(std::abs(r.ax[i] - want[i]), 0.5e-7 * (1.0 + 1e-9) + 1e-16 * std::abs(want[i]))
+        << fixed_text(want[i], 7);
+  }
+}
+
+TEST(io_CsvWriter, PerColumnDecimals) {
+  TempDir dir;
+  const std::string path = dir.file("d.csv");
+  {
+    AtomicOutput out(path);
+    CsvWriter w(out, {"t", "gx", "alpha_deg"});
+    w.set_decimals({-1, 4, 2});
+    w.row({0.001, 0.123456, 59.999});
+    out.commit();
+  }
+  EXPECT_EQ(slurp(path), "t,gx,alpha_deg\n0.001,0.1235,60.00\n");
+}
+
 TEST(io_CsvWriter, ExactTextWithComments) {
   TempDir dir;
   const std::string path = dir.file("out.csv");

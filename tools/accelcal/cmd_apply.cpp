@@ -145,6 +145,14 @@ int run_apply(const ApplyOptions& o) {
 
   io::AtomicOutput out(o.out);
   io::CsvWriter writer(out, columns, {"accelcal apply --cal " + o.cal});
+  // t as read; g to 0.1 µg and angles to 1e-5 degree (far below any
+  // accelerometer's noise), which formats several times faster.
+  std::vector<int> decimals(columns.size(), 7);
+  decimals[0] = -1;
+  for (std::size_t i = 1; i < columns.size(); ++i)
+    if (columns[i].size() > 4 && columns[i].compare(columns[i].size() - 4, 4, "_deg") == 0)
+      decimals[i] = 5;
+  writer.set_decimals(decimals);
   std::size_t clamped = 0, undefined = 0;
   io::Sample s;
   double row[8];

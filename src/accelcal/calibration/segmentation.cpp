@@ -85,7 +85,8 @@ Result<std::vector<RecordedPose>> segment_recording(
     }
   }
   if (!(options.min_still_duration >= 0.0) || !(options.glitch_k > 0.0) ||
-      !(options.max_settle_lookback >= 0.0) || !(options.max_fit_rms_ratio > 1.0)) {
+      !(options.max_settle_lookback >= 0.0) || !(options.max_fit_rms_ratio > 1.0) ||
+      !(options.fit_window > 0.0) || !(options.fit_rate_hz > 0.0)) {
     return Status(StatusCode::kInvalidArgument, "segment_recording: options out of domain");
   }
   const Eigen::VectorXd t = t_in;
@@ -147,6 +148,17 @@ Result<std::vector<RecordedPose>> segment_recording(
     // look-back, and keep the longest fit that still explains the data to
     // noise (a longer one that fails has reached the hand's motion).
     if (options.fit_transients && options.max_settle_lookback > 0.0) {
+      // The fit's window ends fit_window into the pose; the settled rest is
+      // averaged (its samples are independent of the window's).
+      const auto iw = std::min(i1, std::max(i0 + 10, static_cast<Eigen::Index>(index_at_or_after(
+                                                         t, t[i0] + options.fit_window))));
+      Eigen::VectorXd rest_sum = Eigen::VectorXd::Zero(k);
+      double rest_n = 0.0;
+      for (Eigen::Index i = iw + 1; i <= i1; ++i) {
+        if (bad[static_cast<std::size_t>(i - i0)] != 0) continue;
+        rest_sum += x.row(i).transpose();
+        rest_n += 1.0;
+      }
       Eigen::Index tried = -1;
       for (double frac : {0.25, 0.5, 1.0}) {
         const double from = t[i0] - frac * options.max_settle_lookback;
@@ -155,24 +167,37 @@ Result<std::vector<RecordedPose>> segment_recording(
         if (j0 + 10 > i0 || j0 == tried) continue;
         tried = j0;
         std::vector<Eigen::Index> keep;
-        keep.reserve(static_cast<std::size_t>(i1 - j0 + 1));
-        for (Eigen::Index i = j0; i <= i1; ++i) {
+        keep.reserve(static_cast<std::size_t>(iw - j0 + 1));
+        for (Eigen::Index i = j0; i <= iw; ++i) {
           const bool glitch = i >= i0 ? bad[static_cast<std::size_t>(i - i0)] != 0
                                       : hampel_glitch(x, i, j0, i1, pose.noise, options.glitch_k);
           if (!glitch) keep.push_back(i);
         }
-        Eigen::VectorXd ft(static_cast<Eigen::Index>(keep.size()));
-        Eigen::MatrixXd fx(ft.size(), k);
-        for (Eigen::Index r = 0; r < ft.size(); ++r) {
-          ft[r] = t[keep[static_cast<std::size_t>(r)]];
-          fx.row(r) = x.row(keep[static_cast<std::size_t>(r)]);
+        // Block means of `per` consecutive kept samples above fit_rate_hz.
+        const double span_t = t[iw] - t[j0];
+        const double rate = span_t > 0.0 ? static_cast<double>(iw - j0) / span_t : 0.0;
+        const auto per =
+            static_cast<std::size_t>(std::max(1.0, std::floor(rate / options.fit_rate_hz)));
+        const std::size_t blocks = keep.size() / per;
+        if (blocks < 10) continue;
+        Eigen::VectorXd ft = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(blocks));
+        Eigen::MatrixXd fx = Eigen::MatrixXd::Zero(ft.size(), k);
+        for (std::size_t b = 0; b < blocks; ++b) {
+          const auto r = static_cast<Eigen::Index>(b);
+          for (std::size_t s = b * per; s < (b + 1) * per; ++s) {
+            ft[r] += t[keep[s]];
+            fx.row(r) += x.row(keep[s]);
+          }
         }
+        ft /= static_cast<double>(per);
+        fx /= static_cast<double>(per);
         const Result<TransientFit> f = fit_transient(ft, fx, options.fit);
         if (!f || !f->oscillation()) break;
         bool fits = true;
         for (Eigen::Index a = 0; a < k; ++a) {
           fits = fits && f->axes[static_cast<std::size_t>(a)].residual_rms <=
-                             options.max_fit_rms_ratio * pose.noise[a];
+                             options.max_fit_rms_ratio * pose.noise[a] /
+                                 std::sqrt(static_cast<double>(per));
         }
         if (!fits) break;
         // The model is linear in the swing angle θ, but a real swing is a
@@ -193,8 +218,17 @@ Result<std::vector<RecordedPose>> segment_recording(
           if (bias > 0.25 * sigma) break;
         }
         for (Eigen::Index a = 0; a < k; ++a) {
-          pose.mean[a] = f->axes[static_cast<std::size_t>(a)].offset;
-          pose.mean_sigma[a] = f->axes[static_cast<std::size_t>(a)].offset_sigma;
+          const double o = f->axes[static_cast<std::size_t>(a)].offset;
+          const double s = f->axes[static_cast<std::size_t>(a)].offset_sigma;
+          pose.mean[a] = o;
+          pose.mean_sigma[a] = s;
+          // With the settled rest: inverse-variance weighted (its σ from the
+          // pose's noise); a fit without σ (s = 0) stands alone.
+          if (rest_n >= 2.0 && s > 0.0 && pose.noise[a] > 0.0) {
+            const double wf = 1.0 / (s * s), wr = rest_n / (pose.noise[a] * pose.noise[a]);
+            pose.mean[a] = (wf * o + wr * rest_sum[a] / rest_n) / (wf + wr);
+            pose.mean_sigma[a] = 1.0 / std::sqrt(wf + wr);
+          }
         }
         pose.transient_fitted = true;
         pose.settle_begin = t[j0];

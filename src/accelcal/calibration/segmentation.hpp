@@ -33,6 +33,14 @@ struct SegmentationOptions {
   /// A transient fit is used only if its residual RMS is within this factor
   /// of the pose's noise (so hand motion was not taken for a swing).
   double max_fit_rms_ratio = 1.25;
+  /// The fit sees the swing and at most this much of the pose (s); the rest
+  /// of the pose, settled, enters as a plain mean combined with the fit's
+  /// offset by their σ. Keeps the cost per pose bounded on long holds.
+  double fit_window = 4.0;
+  /// Above this rate (Hz) the fit runs on block means of consecutive samples
+  /// (a swing of a few Hz is oversampled at 1 kHz): same information about
+  /// the offset, a fraction of the cost.
+  double fit_rate_hz = 100.0;
   TransientFitOptions fit;
 };
 

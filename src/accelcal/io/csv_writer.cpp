@@ -1,6 +1,7 @@
 #include "accelcal/io/csv_writer.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <stdexcept>
 
 namespace accelcal::io {
@@ -29,6 +30,32 @@ void write_comments(AtomicOutput& out, const std::vector<std::string>& comments)
 
 char* format_double(char* buf, double v) noexcept {
   return std::to_chars(buf, buf + kMaxNumber, v).ptr;
+}
+
+char* format_fixed(char* buf, double v, int decimals) noexcept {
+  static constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+  if (decimals < 0 || decimals > 9) return format_double(buf, v);
+  const double scaled = v * kPow10[decimals];
+  // Beyond ~1e15 an integer of the scaled value loses digits; NaN and ±inf
+  // keep the shortest form's spelling.
+  if (!(std::abs(scaled) < 1e15)) return format_double(buf, v);
+  long long q = std::llround(scaled);
+  char* p = buf;
+  if (q < 0 || (q == 0 && std::signbit(v) && scaled != 0.0)) *p++ = '-';
+  const unsigned long long u =
+      q < 0 ? 0ULL - static_cast<unsigned long long>(q) : static_cast<unsigned long long>(q);
+  const auto unit = static_cast<unsigned long long>(kPow10[decimals]);
+  p = std::to_chars(p, buf + kMaxNumber, u / unit).ptr;
+  if (decimals > 0) {
+    *p++ = '.';
+    unsigned long long frac = u % unit;
+    for (int d = decimals - 1; d >= 0; --d) {
+      p[d] = static_cast<char>('0' + frac % 10);
+      frac /= 10;
+    }
+    p += decimals;
+  }
+  return p;
 }
 
 std::string format_double(double v) {
@@ -69,7 +96,8 @@ void CsvWriter::row(const double* values, std::size_t size) {
   }
   char* p = buf;
   for (std::size_t i = 0; i < size; ++i) {
-    p = format_double(p, values[i]);
+    p = i < decimals_.size() && decimals_[i] >= 0 ? format_fixed(p, values[i], decimals_[i])
+                                                  : format_double(p, values[i]);
     *p++ = ',';
   }
   p[-1] = '\n';

@@ -21,6 +21,11 @@ namespace accelcal::io {
 /// into `buf` and returns the end.
 char* format_double(char* buf, double v) noexcept;
 std::string format_double(double v);
+/// `v` with exactly `decimals` (0–9) digits after the point, rounded; the
+/// shortest form for |v| ≥ ~1e15 / 10^decimals and non-finite values (or
+/// decimals out of range). Several times faster than the shortest form:
+/// for outputs whose precision is known (calibrated g, angles).
+char* format_fixed(char* buf, double v, int decimals) noexcept;
 
 /// A CSV with fixed columns: optional "# " comment lines, the header, rows.
 /// The comments and header are written by the constructor.
@@ -41,6 +46,10 @@ class CsvWriter {
   /// of vectors and equal lengths.
   void columns(const std::vector<const std::vector<double>*>& cols);
 
+  /// Per column: digits after the point (format_fixed), or −1 for the
+  /// shortest round-trip form (the default for every column).
+  void set_decimals(std::vector<int> decimals) { decimals_ = std::move(decimals); }
+
   const std::vector<std::string>& column_names() const noexcept { return columns_; }
   std::size_t rows_written() const noexcept { return rows_; }
   AtomicOutput& output() noexcept { return out_; }
@@ -48,6 +57,7 @@ class CsvWriter {
  private:
   AtomicOutput& out_;
   std::vector<std::string> columns_;
+  std::vector<int> decimals_;
   std::size_t rows_ = 0;
 };
 

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# The tool's end-to-end speed and memory on a one-hour, 1 kHz, 3-axis recording
+# (issue 6): calibrate under 5 s with at most ~100 bytes per sample, apply
+# streaming at 2 million rows per second or more in constant memory.
+#
+#   tools/bench/cli_speed.sh [BUILD_DIR]     (default build/release)
+#
+# Prints the figures and one PASS/FAIL line per target; exits 1 on a FAIL.
+# Needs /usr/bin/time (Debian package "time") for the peak memory.
+set -euo pipefail
+
+build=${1:-build/release}
+tool="$build/bin/accelcal"
+[ -x "$tool" ] || { echo "no $tool: build first (cmake --workflow --preset release)" >&2; exit 2; }
+[ -x /usr/bin/time ] || { echo "/usr/bin/time missing: apt-get install time" >&2; exit 2; }
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail=0
+
+# measure NAME CMD...: wall seconds and peak resident KB into $secs / $kb.
+measure() {
+  local name=$1
+  shift
+  /usr/bin/time -f "%e %M" -o "$work/$name.time" "$@"
+  read -r secs kb <"$work/$name.time"
+}
+verdict() {  # verdict OK? TEXT
+  if [ "$1" = 1 ]; then echo "PASS  $2"; else echo "FAIL  $2"; fail=1; fi
+}
+
+# 240 hand-held poses of 12 s plus ~3 s carrying each: one hour at 1 kHz.
+echo "simulating one hour at 1 kHz ..."
+"$tool" simulate --preset mems-3axis --rate 1000 --poses 240 --hold 12 --seed 1 \
+  --out "$work/hour.csv" 2>"$work/sim.log"
+rows=$(grep -vc '^#' "$work/hour.csv")
+rows=$((rows - 1))
+bytes=$(stat -c %s "$work/hour.csv")
+echo "recording: $rows rows, $((bytes / 1000000)) MB"
+
+measure calibrate "$tool" calibrate --input "$work/hour.csv" --out "$work/cal.json" \
+  >"$work/cal.txt" 2>"$work/cal.err"
+per_sample=$(awk -v kb="$kb" -v n="$rows" 'BEGIN { printf "%.1f", kb * 1024 / n }')
+echo "calibrate: $secs s, peak $((kb / 1024)) MB = $per_sample bytes per sample" \
+  "($(sed -n 1p "$work/cal.txt"))"
+verdict "$(awk -v s="$secs" 'BEGIN { print (s < 5.0) ? 1 : 0 }')" "calibrate 1 h at 1 kHz < 5 s ($secs s)"
+verdict "$(awk -v b="$per_sample" 'BEGIN { print (b <= 100) ? 1 : 0 }')" \
+  "calibrate memory <= 100 bytes/sample ($per_sample)"
+
+measure apply "$tool" apply --cal "$work/cal.json" --input "$work/hour.csv" --out - >/dev/null
+rate=$(awk -v s="$secs" -v n="$rows" 'BEGIN { printf "%.2f", n / s / 1e6 }')
+apply_kb=$kb
+echo "apply: $secs s = $rate M rows/s, peak $((kb / 1024)) MB"
+verdict "$(awk -v r="$rate" 'BEGIN { print (r >= 2.0) ? 1 : 0 }')" "apply >= 2 M rows/s ($rate)"
+
+# Constant memory: a tenth of the recording peaks at about the same RSS.
+head -n $((rows / 10)) "$work/hour.csv" >"$work/tenth.csv"
+measure apply_tenth "$tool" apply --cal "$work/cal.json" --input "$work/tenth.csv" --out - >/dev/null
+echo "apply on a tenth of it: peak $((kb / 1024)) MB"
+verdict "$(awk -v a="$apply_kb" -v b="$kb" 'BEGIN { print (a < 1.5 * b + 4096) ? 1 : 0 }')" \
+  "apply memory does not grow with the recording ($((apply_kb / 1024)) MB vs $((kb / 1024)) MB)"
+exit $fail
