@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 
@@ -107,10 +106,12 @@ TEST_F(Report, RendersInAHeadlessBrowser) {
   ASSERT_EQ(run(browser + "--dump-dom '" + url + "' >dom.html 2>browser.log"), 0)
       << slurp(dir_ / "browser.log");
   const std::string dom = slurp(dir_ / "dom.html");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(dom, m, std::regex("data-plots-rendered=\"([0-9]+)\"")))
+  // (No std::regex: GCC 12 warns inside it under the sanitizers.)
+  const std::string mark = "data-plots-rendered=\"";
+  const std::size_t at = dom.find(mark);
+  ASSERT_NE(at, std::string::npos)
       << "the page's check did not run; DOM starts: " << dom.substr(0, 300);
-  EXPECT_EQ(m[1], "4");
+  EXPECT_EQ(dom.substr(at + mark.size(), 2), "4\"");
   ASSERT_EQ(run(browser + "--window-size=1000,2000 --screenshot='" + (dir_ / "shot.png").string() +
                 "' '" + url + "' >/dev/null 2>>browser.log"),
             0)
