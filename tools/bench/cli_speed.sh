@@ -18,20 +18,23 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail=0
 
-# measure NAME CMD...: wall seconds and peak resident KB into $secs / $kb.
+# measure NAME CMD...: wall seconds, CPU seconds (user + system) and peak
+# resident KB into $secs / $cpu / $kb. On a busy machine trust the CPU time.
 measure() {
   local name=$1
   shift
-  /usr/bin/time -f "%e %M" -o "$work/$name.time" "$@"
-  read -r secs kb <"$work/$name.time"
+  /usr/bin/time -f "%e %U %S %M" -o "$work/$name.time" "$@"
+  local user sys
+  read -r secs user sys kb <"$work/$name.time"
+  cpu=$(awk -v u="$user" -v s="$sys" 'BEGIN { printf "%.2f", u + s }')
 }
 verdict() {  # verdict OK? TEXT
   if [ "$1" = 1 ]; then echo "PASS  $2"; else echo "FAIL  $2"; fail=1; fi
 }
 
-# 240 hand-held poses of 12 s plus ~3 s carrying each: one hour at 1 kHz.
+# 267 hand-held poses of 12 s plus ~1.5 s carrying each: one hour (3.6 M rows) at 1 kHz.
 echo "simulating one hour at 1 kHz ..."
-"$tool" simulate --preset mems-3axis --rate 1000 --poses 240 --hold 12 --seed 1 \
+"$tool" simulate --preset mems-3axis --rate 1000 --poses 267 --hold 12 --seed 1 \
   --out "$work/hour.csv" 2>"$work/sim.log"
 rows=$(grep -vc '^#' "$work/hour.csv")
 rows=$((rows - 1))
@@ -41,7 +44,7 @@ echo "recording: $rows rows, $((bytes / 1000000)) MB"
 measure calibrate "$tool" calibrate --input "$work/hour.csv" --out "$work/cal.json" \
   >"$work/cal.txt" 2>"$work/cal.err"
 per_sample=$(awk -v kb="$kb" -v n="$rows" 'BEGIN { printf "%.1f", kb * 1024 / n }')
-echo "calibrate: $secs s, peak $((kb / 1024)) MB = $per_sample bytes per sample" \
+echo "calibrate: $secs s wall, $cpu s CPU, peak $((kb / 1024)) MB = $per_sample bytes per sample" \
   "($(sed -n 1p "$work/cal.txt"))"
 verdict "$(awk -v s="$secs" 'BEGIN { print (s < 5.0) ? 1 : 0 }')" "calibrate 1 h at 1 kHz < 5 s ($secs s)"
 verdict "$(awk -v b="$per_sample" 'BEGIN { print (b <= 100) ? 1 : 0 }')" \
@@ -50,7 +53,7 @@ verdict "$(awk -v b="$per_sample" 'BEGIN { print (b <= 100) ? 1 : 0 }')" \
 measure apply "$tool" apply --cal "$work/cal.json" --input "$work/hour.csv" --out - >/dev/null
 rate=$(awk -v s="$secs" -v n="$rows" 'BEGIN { printf "%.2f", n / s / 1e6 }')
 apply_kb=$kb
-echo "apply: $secs s = $rate M rows/s, peak $((kb / 1024)) MB"
+echo "apply: $secs s wall, $cpu s CPU = $rate M rows/s, peak $((kb / 1024)) MB"
 verdict "$(awk -v r="$rate" 'BEGIN { print (r >= 2.0) ? 1 : 0 }')" "apply >= 2 M rows/s ($rate)"
 
 # Constant memory: a tenth of the recording peaks at about the same RSS.
