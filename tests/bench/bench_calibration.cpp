@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/random_sensor.hpp"
 #include "accelcal/calibration/gravity_norm.hpp"
 #include "accelcal/calibration/known_orientation.hpp"
 
@@ -56,18 +57,8 @@ struct Truth {
 // Scales 0.97–1.03, axes tilted by up to ~1.5° (non-orthogonal and rotated),
 // bias up to ±50 mg: a typical uncalibrated MEMS part.
 Truth make_truth(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> scale(0.97, 1.03), tilt(-0.015, 0.015), bias(-0.05, 0.05);
-  Truth t;
-  Eigen::Matrix3d e = Eigen::Matrix3d::Identity();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      if (i != j) e(i, j) = tilt(rng);
-    }
-    e.row(i).normalize();
-  }
-  t.M = Eigen::Vector3d(scale(rng), scale(rng), scale(rng)).asDiagonal() * e;
-  t.b = Eigen::Vector3d(bias(rng), bias(rng), bias(rng));
-  return t;
+  const accelcal::test::RandomSensor s = accelcal::test::random_sensor(rng, 0.015);
+  return {s.M, s.b};
 }
 
 // Isotropic Gaussian directions: uniform over the sphere.

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/random_sensor.hpp"
 #include "accelcal/calibration/gravity_norm.hpp"
 
 namespace accelcal::calibration {
@@ -29,18 +30,8 @@ struct Truth {
 // Scales 0.97–1.03, axes tilted by up to ~1.5° from orthogonal (non-orthogonal
 // and rotated), bias up to ±50 mg.
 Truth make_truth(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> scale(0.97, 1.03), tilt(-0.015, 0.015), bias(-0.05, 0.05);
-  Truth t;
-  Eigen::Matrix3d e = Eigen::Matrix3d::Identity();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      if (i != j) e(i, j) = tilt(rng);
-    }
-    e.row(i).normalize();
-  }
-  t.M = Eigen::Vector3d(scale(rng), scale(rng), scale(rng)).asDiagonal() * e;
-  t.b = Eigen::Vector3d(bias(rng), bias(rng), bias(rng));
-  return t;
+  const test::RandomSensor s = test::random_sensor(rng, 0.015);
+  return {s.M, s.b};
 }
 
 Eigen::Vector3d random_unit(std::mt19937_64& rng) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/random_sensor.hpp"
 #include "accelcal/calibration/known_orientation.hpp"
 #include "accelcal/calibration/pose_guidance.hpp"
 
@@ -39,17 +40,10 @@ struct Truth3 {
 };
 
 Truth3 make_truth3(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> scale(0.97, 1.03), tilt(-0.02, 0.02), bias(-0.05, 0.05);
+  const test::RandomSensor s = test::random_sensor(rng, 0.02);
   Truth3 t;
-  Eigen::Matrix3d e = Eigen::Matrix3d::Identity();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      if (i != j) e(i, j) = tilt(rng);
-    }
-    e.row(i).normalize();
-  }
-  t.M = Eigen::Vector3d(scale(rng), scale(rng), scale(rng)).asDiagonal() * e;
-  t.b = Eigen::Vector3d(bias(rng), bias(rng), bias(rng));
+  t.M = s.M;
+  t.b = s.b;
   return t;
 }
 
