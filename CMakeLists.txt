@@ -19,6 +19,8 @@ cmake_dependent_option(ACCELCAL_WITH_TOOL "Build the accelcal tool (needs CLI11)
                        "ACCELCAL_WITH_CERES;ACCELCAL_WITH_IO;ACCELCAL_WITH_SIMULATION;ACCELCAL_WITH_LINUX_DRIVERS" OFF)
 option(ACCELCAL_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(ACCELCAL_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+# libFuzzer harnesses (preset fuzz, clang only): tests/fuzz/.
+option(ACCELCAL_FUZZ "Build the libFuzzer harnesses fuzz_<target> (clang)" OFF)
 # CI sets CI=true; there every warning fails the build.
 if(DEFINED ENV{CI} AND "$ENV{CI}" STREQUAL "true")
   set(_accelcal_werror_default ON)
@@ -60,6 +62,8 @@ add_subdirectory(src)
 if(ACCELCAL_WITH_TOOL)
   add_subdirectory(tools)
 endif()
+# Debian packages (CPack); before the tests, which check the package.
+include(AccelcalPackage)
 if(ACCELCAL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

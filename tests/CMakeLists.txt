@@ -62,4 +62,10 @@ if(ACCELCAL_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeL
   add_subdirectory(bench)
 endif()
 
+# The fuzz harnesses' corpora replayed as ordinary tests in every build;
+# with ACCELCAL_FUZZ also the libFuzzer executables.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()
+
 add_subdirectory(install)

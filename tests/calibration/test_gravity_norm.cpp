@@ -334,15 +334,23 @@ TEST(GravityNorm, FitsTheBiasTemperatureCoefficient) {
     EXPECT_NEAR(fit->bias[i], t.b[i] + k[i] * (mean_t - 25.0), 4.0 * fit->bias_sigma[i]);
   }
   // Without the drift term the same poses do not fit: poses are dropped as
-  // outliers and what is left still scatters beyond its noise.
+  // outliers and what is left still scatters beyond its noise, or so many
+  // are dropped that the fit is refused. Which of the two happens on this
+  // misfit depends on rounding (x86-64 drops a few, AArch64's fused
+  // multiply-add tips the outlier rounds over a third), so both count.
   GravityNormOptions off;
   off.temperature = TemperatureModel::kOff;
   const auto plain = calibrate_gravity_norm(poses, off);
-  ASSERT_TRUE(plain.ok());
-  EXPECT_FALSE(plain->temperature.fitted);
   EXPECT_TRUE(fit->dropped.empty());
-  EXPECT_GE(plain->dropped.size(), 3u);
-  EXPECT_GT(plain->chi2 / plain->dof, 3.0 * fit->chi2 / fit->dof);
+  if (plain.ok()) {
+    EXPECT_FALSE(plain->temperature.fitted);
+    EXPECT_GE(plain->dropped.size(), 3u);
+    EXPECT_GT(plain->chi2 / plain->dof, 3.0 * fit->chi2 / fit->dof);
+  } else {
+    EXPECT_EQ(plain.status().code(), StatusCode::kNotConverged) << plain.status().message();
+    EXPECT_NE(std::string(plain.status().message()).find("outliers"), std::string::npos)
+        << plain.status().message();
+  }
   // kOn: every pose needs a temperature; one temperature cannot give a drift.
   GravityNormOptions on;
   on.temperature = TemperatureModel::kOn;

@@ -91,66 +91,46 @@ TEST(Segmentation, GlitchCountIsTheInjectedGlitches) {
   }
 }
 
-// Hand-placed sessions with glitches (bad bus reads on one axis), 40 poses
-// each: the segmentation of every recording and the poses' radial z.
-struct GlitchyRuns {
-  std::vector<std::size_t> counts;  // poses found per recording (40 placed)
-  std::vector<double> z;            // (|mean| − 1) / σ along gravity
-};
-const GlitchyRuns& glitchy_runs() {
-  static const GlitchyRuns runs = [] {
-    GlitchyRuns r;
-    simulation::SensorModel sensor;  // ideal axes, 2 mg noise
-    simulation::MotionModel motion;
-    motion.swing_amplitude_deg = 4.0;
-    for (double rate : {0.0005, 0.002}) {
-      motion.glitch_rate = rate;
-      for (std::uint64_t seed = 5; seed < 15; ++seed) {
-        simulation::HandDevice device(sensor, motion, seed);
-        const auto got = segment_session(device, 40, 4.0);
-        if (!got.ok()) {
-          r.counts.push_back(0);
-          continue;
-        }
-        r.counts.push_back(got->size());
-        for (const RecordedPose& p : *got) {
-          const Eigen::Vector3d dir = p.mean.normalized();
-          r.z.push_back((p.mean.norm() - 1.0) / dir.cwiseProduct(p.mean_sigma).norm());
-        }
-      }
-    }
-    return r;
-  }();
-  return runs;
-}
-
+// Hand-placed sessions with glitches (bad bus reads on one axis), 20
+// recordings of 40 poses; one test, because simulating and segmenting them
+// is most of this file's time and each test runs in a process of its own.
+//
 // Each placed pose is found once. The detector's window variance of a dying
 // swing is about 5 times lower at its peaks than at its zero crossings, more
 // than the detector's 2:1 hysteresis: a pose could begin in the swing's tail,
 // end at the next crossing and begin again, overlapping the first piece
 // (before the fix: 8 of these 20 recordings had 41 to 43 poses).
-TEST(Segmentation, GlitchesDoNotSplitPoses) {
-  const GlitchyRuns& runs = glitchy_runs();
-  ASSERT_EQ(runs.counts.size(), 20u);
-  for (std::size_t i = 0; i < runs.counts.size(); ++i) {
-    EXPECT_EQ(runs.counts[i], 40u) << "recording " << i;
+//
+// And with glitches too the poses' means are unbiased along gravity within
+// their σ. Over 800 poses the mean of z has a standard error of 0.035; the
+// guard on the swing's radial pull that took the largest single axis'
+// amplitude for the swing's (and then left the pull in) gave about -0.19.
+TEST(Segmentation, GlitchesNeitherSplitPosesNorBiasTheRadius) {
+  simulation::SensorModel sensor;  // ideal axes, 2 mg noise
+  simulation::MotionModel motion;
+  motion.swing_amplitude_deg = 4.0;
+  std::vector<double> z;  // (|mean| − 1) / σ along gravity
+  int recording = 0;
+  for (double rate : {0.0005, 0.002}) {
+    motion.glitch_rate = rate;
+    for (std::uint64_t seed = 5; seed < 15; ++seed, ++recording) {
+      simulation::HandDevice device(sensor, motion, seed);
+      const auto got = segment_session(device, 40, 4.0);
+      ASSERT_TRUE(got.ok()) << "recording " << recording;
+      EXPECT_EQ(got->size(), 40u) << "recording " << recording;
+      for (const RecordedPose& p : *got) {
+        const Eigen::Vector3d dir = p.mean.normalized();
+        z.push_back((p.mean.norm() - 1.0) / dir.cwiseProduct(p.mean_sigma).norm());
+      }
+    }
   }
-}
-
-// With glitches too the poses' means are unbiased along gravity within their
-// σ. Over 800 poses the mean of z has a standard error of 0.035; the guard
-// on the swing's radial pull that took the largest single axis' amplitude
-// for the swing's (and then left the pull in) gave about -0.19.
-TEST(Segmentation, GlitchesDoNotBiasTheRadius) {
-  const GlitchyRuns& runs = glitchy_runs();
-  ASSERT_GE(runs.z.size(), 100u);
   double zsum = 0.0, z2 = 0.0;
-  for (double z : runs.z) {
-    zsum += z;
-    z2 += z * z;
+  for (double v : z) {
+    zsum += v;
+    z2 += v * v;
   }
-  const auto n = static_cast<double>(runs.z.size());
-  std::printf("glitches: %zu poses, mean z %+.3f, RMS z %.3f\n", runs.z.size(), zsum / n,
+  const auto n = static_cast<double>(z.size());
+  std::printf("glitches: %zu poses, mean z %+.3f, RMS z %.3f\n", z.size(), zsum / n,
               std::sqrt(z2 / n));
   EXPECT_LT(std::abs(zsum / n), 0.12);
   EXPECT_LT(std::sqrt(z2 / n), 1.4);

@@ -1,13 +1,25 @@
 # End-to-end: the built accelcal executable against the contract.
+
+# The tests start the tool through /bin/sh, as ACCELCAL_TOOL_COMMAND: its path,
+# shell-quoted, after the emulator in a cross build (qemu-user), since the
+# host's shell cannot execute a foreign binary itself.
+set(_accelcal_tool_command "")
+foreach(word IN LISTS CMAKE_CROSSCOMPILING_EMULATOR)
+  string(APPEND _accelcal_tool_command "'${word}' ")
+endforeach()
+string(APPEND _accelcal_tool_command "'$<TARGET_FILE:accelcal>'")
+function(accelcal_uses_tool name)
+  target_compile_definitions(${name} PRIVATE "ACCELCAL_TOOL_COMMAND=\"${_accelcal_tool_command}\"")
+  add_dependencies(${name} accelcal)
+endfunction()
+
 accelcal_add_test(test_cli SOURCES test_cli.cpp LIBS accelcal::io)
-target_compile_definitions(test_cli PRIVATE ACCELCAL_TOOL="$<TARGET_FILE:accelcal>")
-add_dependencies(test_cli accelcal)
+accelcal_uses_tool(test_cli)
 
 # accelcal report, and its rendering in a real headless browser (Debian's chromium; installed by
 # tools/install-deps.sh --dev). CI requires the browser so the rendering test cannot drop out.
 accelcal_add_test(test_report SOURCES test_report.cpp)
-target_compile_definitions(test_report PRIVATE ACCELCAL_TOOL="$<TARGET_FILE:accelcal>")
-add_dependencies(test_report accelcal)
+accelcal_uses_tool(test_report)
 find_program(ACCELCAL_CHROMIUM NAMES chromium chromium-browser)
 if(DEFINED ENV{CI} AND "$ENV{CI}" STREQUAL "true")
   set(_require_browser ON)
@@ -26,8 +38,7 @@ endif()
 # accelcal capture against the simulated chips, and the device-spec parser.
 find_package(CLI11 2 REQUIRED)
 accelcal_add_test(test_capture SOURCES test_capture.cpp LIBS accelcal::io)
-target_compile_definitions(test_capture PRIVATE ACCELCAL_TOOL="$<TARGET_FILE:accelcal>")
-add_dependencies(test_capture accelcal)
+accelcal_uses_tool(test_capture)
 accelcal_add_test(test_device_spec SOURCES test_device_spec.cpp
                   ${PROJECT_SOURCE_DIR}/tools/accelcal/device.cpp LIBS accelcal::simulation
                   accelcal::linux_drivers CLI11::CLI11)
@@ -36,6 +47,5 @@ target_include_directories(test_device_spec PRIVATE ${PROJECT_SOURCE_DIR}/tools/
 # accelcal guide on the simulated device, and the prompts' snapshot.
 accelcal_add_test(test_guide SOURCES test_guide.cpp ${PROJECT_SOURCE_DIR}/tools/accelcal/guide_text.cpp
                   LIBS accelcal::io accelcal::calibration)
-target_compile_definitions(test_guide PRIVATE ACCELCAL_TOOL="$<TARGET_FILE:accelcal>")
+accelcal_uses_tool(test_guide)
 target_include_directories(test_guide PRIVATE ${PROJECT_SOURCE_DIR}/tools/accelcal)
-add_dependencies(test_guide accelcal)

@@ -295,8 +295,8 @@ TEST_F(Cli, ProgressBarOnlyOnATerminal) {
   const Outcome plain = run("apply --cal big.json --input big.csv --out out.csv");
   ASSERT_EQ(plain.code, 0);
   EXPECT_EQ(plain.err.find('\r'), std::string::npos);
-  const std::string tty = "script -q -e -c \"'" + std::string(ACCELCAL_TOOL) +
-                          "' apply --cal big.json --input big.csv --out out2.csv\" typescript";
+  const std::string tty = "script -q -e -c \"" + std::string(ACCELCAL_TOOL_COMMAND) +
+                          " apply --cal big.json --input big.csv --out out2.csv\" typescript";
   ASSERT_EQ(std::system(("cd '" + dir_.string() + "' && " + tty + " >/dev/null").c_str()), 0);
   const std::string seen = slurp(path("typescript"));
   EXPECT_NE(seen.find("\rapply ["), std::string::npos) << seen;

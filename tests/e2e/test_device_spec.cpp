@@ -77,7 +77,9 @@ TEST(SimFaults, Parsed) {
   EXPECT_EQ(f->wrong_identity, 0xA0);
   EXPECT_TRUE(parse_sim_faults("", &why).has_value());
   for (const char* bad :
-       {"melt:1", "hang", "hang:-1", "identity:0x100", "nack:1.5", "reset:nan", "nack:12,"}) {
+       {"melt:1", "hang", "hang:-1", "identity:0x100", "nack:1.5", "reset:nan", "nack:12,",
+        // Beyond long: would wrap to -1, "never".
+        "nack:18446744073709551615", "nack-burst:9223372036854775808"}) {
     EXPECT_FALSE(parse_sim_faults(bad, &why).has_value()) << bad;
   }
 }

@@ -44,7 +44,7 @@ class Report : public ::testing::TestWithParam<const char*> {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
   int tool(const std::string& args) const {
-    return run(std::string("'") + ACCELCAL_TOOL + "' " + args + " >out.txt 2>err.txt");
+    return run(std::string(ACCELCAL_TOOL_COMMAND) + " " + args + " >out.txt 2>err.txt");
   }
 
   fs::path dir_;

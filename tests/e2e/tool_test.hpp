@@ -49,7 +49,7 @@ class ToolTest : public ::testing::Test {
   Outcome run(const std::string& args, const std::string& stdin_text = "") const {
     const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr", in = dir_ / ".stdin";
     std::ofstream(in) << stdin_text;
-    const std::string cmd = "cd '" + dir_.string() + "' && '" + ACCELCAL_TOOL + "' " + args +
+    const std::string cmd = "cd '" + dir_.string() + "' && " + ACCELCAL_TOOL_COMMAND + " " + args +
                             " <'" + in.string() + "' >'" + out.string() + "' 2>'" + err.string() +
                             "'";
     const int status = std::system(cmd.c_str());
@@ -64,8 +64,8 @@ class ToolTest : public ::testing::Test {
   // to err.txt), sends SIGINT after `delay_ms` and returns its exit code
   // (-1 if it did not exit normally).
   int run_and_interrupt(const std::string& args, int delay_ms) const {
-    const std::string cmd = "cd '" + dir_.string() + "' && exec '" + ACCELCAL_TOOL + "' " + args +
-                            " >out.txt 2>err.txt";
+    const std::string cmd = "cd '" + dir_.string() + "' && exec " + ACCELCAL_TOOL_COMMAND + " " +
+                            args + " >out.txt 2>err.txt";
     const pid_t pid = ::fork();
     if (pid < 0) return -1;
     if (pid == 0) {

@@ -14,3 +14,27 @@ add_test(
     -DVERSION=${PROJECT_VERSION}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
 set_tests_properties(install.consumer PROPERTIES LABELS install RUN_SERIAL TRUE TIMEOUT 600)
+
+# The Debian package (CPack): contents, Depends against the tool's shared
+# libraries, the unpacked tool run (under the emulator in a cross build), and
+# natively an installation with dpkg into a throwaway root.
+if(ACCELCAL_WITH_TOOL)
+  find_program(ACCELCAL_DPKG_DEB dpkg-deb)
+  if(ACCELCAL_DPKG_DEB)
+    if(CMAKE_CROSSCOMPILING)
+      set(_native OFF)
+    else()
+      set(_native ON)
+    endif()
+    add_test(
+      NAME install.deb
+      COMMAND
+        ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/deb
+        -DVERSION=${PROJECT_VERSION} -DARCH=${ACCELCAL_DEB_ARCH} -DNATIVE=${_native}
+        "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}" -DCONSUMER=${PROJECT_SOURCE_DIR}/tests/consumer
+        -DCXX=${CMAKE_CXX_COMPILER} -DGENERATOR=${CMAKE_GENERATOR}
+        "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/check_deb.cmake)
+    set_tests_properties(install.deb PROPERTIES LABELS install RUN_SERIAL TRUE TIMEOUT 600)
+  endif()
+endif()

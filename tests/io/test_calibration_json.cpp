@@ -189,6 +189,20 @@ TEST(io_CalibrationJson, WrongFormatOrVersion) {
   EXPECT_NO_THROW((void)parse_calibration(j.dump(), "m"));
 }
 
+// Nesting is bounded: 100 000 nested arrays in a kept key overflowed the
+// stack when copied (tests/fuzz/corpus/fuzz_calibration_json/).
+TEST(io_CalibrationJson, DeepNestingIsRefused) {
+  Json j = calibration_to_json(one_axis());
+  std::string text = j.dump();
+  text.pop_back();  // the closing brace
+  const auto nested = [&](std::size_t depth) {
+    return text + ",\"notes\":" + std::string(depth, '[') + std::string(depth, ']') + "}";
+  };
+  EXPECT_NO_THROW((void)parse_calibration(nested(60), "cal.json"));
+  expect_input_error([&] { (void)parse_calibration(nested(100000), "cal.json"); }, 0,
+                     "cal.json: JSON nested more than 64 levels deep: not a calibration file");
+}
+
 TEST(io_CalibrationJson, WrongAxes) {
   Json j = calibration_to_json(one_axis());
   for (int axes : {0, 4, -1}) {

@@ -26,4 +26,10 @@ set_target_properties(accelcal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
 target_link_libraries(accelcal PRIVATE accelcal::core accelcal::io accelcal::simulation
                                        accelcal::calibration accelcal::linux_drivers CLI11::CLI11)
 accelcal_host_warnings(accelcal)
+# Debian's Ceres is a static library whose CMake target hands its whole
+# dependency list to the link; --as-needed keeps only the shared libraries
+# the tool really calls into, which the Debian package then depends on.
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  target_link_options(accelcal PRIVATE LINKER:--as-needed)
+endif()
 install(TARGETS accelcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

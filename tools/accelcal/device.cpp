@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <thread>
 #include <vector>
@@ -330,9 +331,12 @@ std::optional<simulation::ChipFaults> parse_sim_faults(const std::string& text,
     const std::string value = colon == std::string::npos ? "" : item.substr(colon + 1);
     const auto n = parse_unsigned(value);
     const auto t = parse_seconds(value);
-    if (kind == "nack" && n) {
+    // A transaction number beyond long would wrap to a negative one, which
+    // means "never" (found by fuzz_device_spec).
+    const bool count = n && *n <= static_cast<std::uint64_t>(std::numeric_limits<long>::max());
+    if (kind == "nack" && count) {
       f.nack_from_transaction = static_cast<long>(*n);
-    } else if (kind == "nack-burst" && n) {
+    } else if (kind == "nack-burst" && count) {
       f.nack_mid_burst_from = static_cast<long>(*n);
     } else if (kind == "hang" && t) {
       f.hang_at_s = *t;

@@ -120,13 +120,24 @@ Result<std::vector<RecordedPose>> segment_recording(
       return m;
     };
     std::vector<Interval> merged;
-    for (const Interval& iv : *found) {
+    for (Interval iv : *found) {
       if (!merged.empty() && static_cast<Eigen::Index>(iv.first) <=
                                  static_cast<Eigen::Index>(merged.back().second) + kWindow) {
         const Eigen::VectorXd m0 = mean_of(merged.back()), m1 = mean_of(iv);
         const double g = std::max(m0.norm(), m1.norm());
         if ((m1 - m0).norm() <= 0.01745 * g /* sin 1° */) {
           merged.back().second = std::max(merged.back().second, iv.second);
+          continue;
+        }
+      }
+      // Two poses: one that begins inside the previous one starts after
+      // it, so that no sample is counted in both (found by fuzz_segmentation),
+      // and is dropped if that leaves it shorter than a pose may be.
+      if (!merged.empty() && iv.first <= merged.back().second) {
+        iv.first = merged.back().second + 1;
+        if (iv.first >= iv.second ||
+            t[static_cast<Eigen::Index>(iv.second)] - t[static_cast<Eigen::Index>(iv.first)] <
+                options.min_still_duration) {
           continue;
         }
       }

@@ -4,6 +4,7 @@
 #include <Eigen/SVD>
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -21,6 +22,14 @@ using Json = nlohmann::ordered_json;
 // Condition numbers above this mean `correction` cannot be the inverse of a
 // real sensor's response (those are close to 1): treat it as singular.
 constexpr double kMaxCondition = 1e10;
+
+// Arrays and objects nested deeper than this are refused while parsing:
+// nlohmann copies, compares and prints values recursively, so 100 000
+// nested brackets in an unknown key (200 kB) overflowed the stack when the
+// key was copied into `extra` (issue 11, fuzz_calibration_json's corpus).
+// A calibration and any note in it nest a few levels.
+constexpr int kMaxJsonDepth = 64;
+struct TooDeep {};
 
 constexpr const char* kKnownCommon[] = {"format",       "version", "axes",         "method",
                                         "residual_rms", "poses",   "samples_used", "sensor_id",
@@ -217,9 +226,14 @@ std::string calibration_problem(const CalibrationFile& cal) {
       if (!c.correction.allFinite()) return "'correction' has a non-finite entry";
       const Eigen::JacobiSVD<Eigen::Matrix3d> svd(c.correction);
       const Eigen::Vector3d s = svd.singularValues();  // descending
-      if (!(s[2] > 0.0) || s[0] / s[2] > kMaxCondition) {
+      // A singular value below 3·ε·s[0] is rounding, not information: an
+      // exactly rank-deficient matrix gives 0 on one machine and 1e-17 on
+      // another (fused multiply-add on ARM).
+      const bool rank_deficient = !(s[2] > 3.0 * std::numeric_limits<double>::epsilon() * s[0]);
+      if (rank_deficient || s[0] / s[2] > kMaxCondition) {
         return "'correction' is singular (determinant " + num(c.correction.determinant()) +
-               ", condition number " + (s[2] > 0.0 ? num(s[0] / s[2]) : std::string("infinite")) +
+               ", condition number " +
+               (rank_deficient ? std::string("infinite") : num(s[0] / s[2])) +
                "): it cannot be the inverse of a sensor's response";
       }
     }
@@ -270,7 +284,13 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& na
     throw InputError(name, 1, "empty file: expected a calibration JSON object");
   }
   try {
-    j = Json::parse(text);
+    j = Json::parse(text, [](int depth, Json::parse_event_t, Json&) {
+      if (depth > kMaxJsonDepth) throw TooDeep{};
+      return true;
+    });
+  } catch (const TooDeep&) {
+    throw InputError(name, "JSON nested more than " + std::to_string(kMaxJsonDepth) +
+                               " levels deep: not a calibration file");
   } catch (const nlohmann::json::out_of_range& e) {
     // nlohmann's only out_of_range while parsing: a number beyond double.
     std::string detail = e.what();

@@ -17,7 +17,13 @@
 namespace accelcal::io {
 namespace {
 
+// The fuzz build (tests/fuzz) makes the block tiny, so that short inputs
+// cross block boundaries and grow the buffer as big files do.
+#ifdef ACCELCAL_IO_BLOCK_SIZE
+constexpr std::size_t kBlockSize = ACCELCAL_IO_BLOCK_SIZE;
+#else
 constexpr std::size_t kBlockSize = std::size_t{1} << 20;
+#endif
 // A line this long is not a recording; stop before eating all memory.
 constexpr std::size_t kMaxBuffer = std::size_t{64} << 20;
 constexpr std::uint8_t kIgnore = 0xFF;
