@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/effort.hpp"
 #include "accelcal/axis2.hpp"
 #include "accelcal/calibration/axis2_ellipse.hpp"
 
@@ -164,7 +165,7 @@ TEST(Axis2Ellipse, FivePosesAreEnough) {
 // Monte Carlo: the reported σ are honest, RMS(error/σ) ≈ 1 per parameter.
 TEST(Axis2Ellipse, MonteCarloSigmasAreHonest) {
   std::mt19937_64 rng(2024);
-  constexpr int kRuns = 250;
+  const int kRuns = test::repetitions(250, 20);
   std::vector<double> ss(5, 0.0);
   int scaled = 0;
   for (int run = 0; run < kRuns; ++run) {
@@ -181,8 +182,8 @@ TEST(Axis2Ellipse, MonteCarloSigmasAreHonest) {
   for (std::size_t k = 0; k < 5; ++k) {
     const double rms = std::sqrt(ss[k] / kRuns);
     std::printf("  RMS(error/sigma) %-4s = %.3f\n", names[k], rms);
-    EXPECT_GE(rms, 0.8) << names[k];
-    EXPECT_LE(rms, 1.25) << names[k];
+    EXPECT_GE(rms, 1.0 - test::widened(0.2, 250, kRuns)) << names[k];
+    EXPECT_LE(rms, 1.0 + test::widened(0.25, 250, kRuns)) << names[k];
   }
   std::printf("  covariance scaled by chi2/dof in %d of %d runs\n", scaled, kRuns);
 }

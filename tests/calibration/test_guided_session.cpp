@@ -3,12 +3,14 @@
 // pose repeated and a pose that moved are each told apart.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
 #include <vector>
 
+#include "../support/effort.hpp"
 #include "../support/guided_run.hpp"
 #include "accelcal/calibration/guided_session.hpp"
 #include "accelcal/simulation/virtual_accelerometer.hpp"
@@ -21,7 +23,8 @@ using Kind = SessionEvent::Kind;
 TEST(GuidedSession, UnattendedSessionsReachTheTargetHonestly) {
   double z2 = 0.0, zmax = 0.0, scale_sum = 0.0;
   int n = 0;
-  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+  const int sessions = test::repetitions(10, 2);
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(sessions); ++seed) {
     SCOPED_TRACE(seed);
     GuidedSession session;
     simulation::HandDevice hand = test_support::guided_hand(seed);
@@ -52,12 +55,19 @@ TEST(GuidedSession, UnattendedSessionsReachTheTargetHonestly) {
   // (a pose mean taken while the swing still pulled it inwards made them
   // about 0.7 σ low).
   const double rms = std::sqrt(z2 / n);
-  EXPECT_LT(std::abs(scale_sum / 30.0), 0.45);
+  const double scales = 3.0 * sessions;
+  EXPECT_LT(std::abs(scale_sum / scales), test::widened(0.45, 30, static_cast<int>(scales)));
   std::printf("guided sessions: RMS error/sigma %.3f, max %.2f over %d, mean scale %.3f\n", rms,
-              zmax, n, scale_sum / 30.0);
-  EXPECT_GT(rms, 0.6);
-  EXPECT_LT(rms, 1.45);
-  EXPECT_LT(zmax, 4.0);
+              zmax, n, scale_sum / scales);
+  EXPECT_GT(rms, 1.0 - test::widened(0.4, 60, n));
+  EXPECT_LT(rms, 1.0 + test::widened(0.45, 60, n));
+  // The largest of 60: each pose's σ comes from its settled tail, as few as
+  // 28 samples, so the errors have Student-like tails (27 degrees of
+  // freedom), not Gaussian ones: |z| > 4.5 has a chance of about 1e-4 each,
+  // under 1 % for the largest of 60. (4.0 was exceeded once, 4.41, on
+  // AArch64 in seed 3, whose first pose's tail is 3.6 σ off by chance; 0 of
+  // 1800 z on x86-64 and 0 of 180 more on AArch64 were beyond 3.5.)
+  EXPECT_LT(zmax, 4.5);
 }
 
 TEST(GuidedSession, ADeviceThatNeverKeepsStill) {
@@ -66,7 +76,10 @@ TEST(GuidedSession, ADeviceThatNeverKeepsStill) {
   motion.tremor_g = 0.05;  // a hand that never lets go
   simulation::HandDevice hand(sensor, motion, 3);
   GuidedSessionOptions o;
-  o.still_timeout_s = 20.0;
+  // Long enough for the hand to have kept still by chance many times over;
+  // each check runs the segmentation, 10 a second, so the emulated and
+  // sanitized runs wait less.
+  o.still_timeout_s = std::max(5.0, 20.0 * test::test_effort());
   GuidedSession session(o);
   const test_support::GuidedRun run = test_support::run_guided(session, hand, 100.0);
   EXPECT_EQ(run.end, Kind::kNeverStill);

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/effort.hpp"
 #include "../support/random_sensor.hpp"
 #include "accelcal/calibration/known_orientation.hpp"
 #include "accelcal/calibration/pose_guidance.hpp"
@@ -110,7 +111,8 @@ TEST(KnownOrientation3, MonteCarloSigmasAreHonest) {
   std::vector<Eigen::Vector3d> refs;
   for (std::size_t i = 0; i < 10; ++i) refs.push_back(cube_orientations()[i < 6 ? i : 12 + i].u);
   ZStats z(18);
-  for (int run = 0; run < 250; ++run) {
+  const int runs = test::repetitions(250, 20);
+  for (int run = 0; run < runs; ++run) {
     const auto fit = calibrate_axis3_known(simulate3(t, refs, 0.002, 0.0, rng));
     ASSERT_TRUE(fit.ok()) << fit.status().message();
     for (int i = 0; i < 3; ++i) {
@@ -125,8 +127,8 @@ TEST(KnownOrientation3, MonteCarloSigmasAreHonest) {
     ++z.runs;
   }
   for (std::size_t i = 0; i < 18; ++i) {
-    EXPECT_GE(z.rms(i), 0.8) << i;
-    EXPECT_LE(z.rms(i), 1.25) << i;
+    EXPECT_GE(z.rms(i), 1.0 - test::widened(0.2, 250, runs)) << i;
+    EXPECT_LE(z.rms(i), 1.0 + test::widened(0.25, 250, runs)) << i;
   }
 }
 
@@ -140,7 +142,8 @@ TEST(KnownOrientation3, ImpreciseFixtureWithOrientationPrior) {
   o.orientation_sigma_deg = 0.3;
   o.covariance_scaling = CovarianceScaling::kMeasuredNoise;
   ZStats z(6);
-  for (int run = 0; run < 200; ++run) {
+  const int runs = test::repetitions(200, 20);
+  for (int run = 0; run < runs; ++run) {
     const auto fit = calibrate_axis3_known(simulate3(t, cube_refs(), 0.0005, 0.3, rng), o);
     ASSERT_TRUE(fit.ok()) << fit.status().message();
     for (int i = 0; i < 3; ++i) {
@@ -150,8 +153,8 @@ TEST(KnownOrientation3, ImpreciseFixtureWithOrientationPrior) {
     ++z.runs;
   }
   for (std::size_t i = 0; i < 6; ++i) {
-    EXPECT_GE(z.rms(i), 0.8) << i;
-    EXPECT_LE(z.rms(i), 1.25) << i;
+    EXPECT_GE(z.rms(i), 1.0 - test::widened(0.2, 200, runs)) << i;
+    EXPECT_LE(z.rms(i), 1.0 + test::widened(0.25, 200, runs)) << i;
   }
   // The fitted orientation errors are the fixture's, not zero.
   const auto fit = calibrate_axis3_known(simulate3(t, cube_refs(), 0.0005, 0.3, rng), o);
@@ -175,7 +178,8 @@ TEST(KnownOrientation3, EstimatesTheFixtureError) {
   EXPECT_EQ(exact->orientation_sigma_deg, 0.0);
   ZStats z(6);
   double sum_sigma = 0.0;
-  for (int run = 0; run < 60; ++run) {
+  const int runs = test::repetitions(60, 15);
+  for (int run = 0; run < runs; ++run) {
     const auto fit = calibrate_axis3_known(simulate3(t, cube_refs(), 0.0005, 0.3, rng), o);
     ASSERT_TRUE(fit.ok()) << fit.status().message();
     ASSERT_TRUE(fit->orientation_sigma_estimated);
@@ -189,10 +193,11 @@ TEST(KnownOrientation3, EstimatesTheFixtureError) {
   }
   // Two of the three rotation components move a reading; the estimate is of
   // the per-axis σ (0.3°), within its sampling spread over 26 poses.
-  EXPECT_NEAR(sum_sigma / 60.0, 0.3, 0.08);
+  EXPECT_NEAR(sum_sigma / runs, 0.3, test::widened(0.08, 60, runs));
   for (std::size_t i = 0; i < 6; ++i) {
-    EXPECT_GE(z.rms(i), 0.7) << i;  // 60 runs: the RMS is known to about ±10 %
-    EXPECT_LE(z.rms(i), 1.35) << i;
+    // 60 runs: the RMS is known to about ±10 %
+    EXPECT_GE(z.rms(i), 1.0 - test::widened(0.3, 60, runs)) << i;
+    EXPECT_LE(z.rms(i), 1.0 + test::widened(0.35, 60, runs)) << i;
   }
 }
 
@@ -347,7 +352,8 @@ TEST(KnownOrientation1, MonteCarloSigmasAreHonest) {
   std::mt19937_64 rng(10);
   const std::vector<double> angles = {0, 30, 60, 90, 120, 150, 180, 210, 240, 270, 300, 330};
   ZStats z(2);
-  for (int run = 0; run < 300; ++run) {
+  const int runs = test::repetitions(300, 20);
+  for (int run = 0; run < runs; ++run) {
     const auto fit = calibrate_axis1_known(simulate1(1.02, -0.03, angles, 0.003, rng));
     ASSERT_TRUE(fit.ok()) << fit.status().message();
     z.add(0, fit->params.a - 1.02, fit->sigma.a);
@@ -355,8 +361,8 @@ TEST(KnownOrientation1, MonteCarloSigmasAreHonest) {
     ++z.runs;
   }
   for (std::size_t i = 0; i < 2; ++i) {
-    EXPECT_GE(z.rms(i), 0.8) << i;
-    EXPECT_LE(z.rms(i), 1.25) << i;
+    EXPECT_GE(z.rms(i), 1.0 - test::widened(0.2, 300, runs)) << i;
+    EXPECT_LE(z.rms(i), 1.0 + test::widened(0.25, 300, runs)) << i;
   }
 }
 
@@ -399,7 +405,8 @@ TEST(KnownOrientation2, MonteCarloSigmasAreHonest) {
   const Axis2Params<double> t{1.01, 0.02, 1.5 * kDeg, 0.98, -0.04, -0.8 * kDeg};
   const std::vector<double> phis = {0, 45, 90, 135, 180, 225, 270, 315};
   ZStats z(6);
-  for (int run = 0; run < 250; ++run) {
+  const int runs = test::repetitions(250, 20);
+  for (int run = 0; run < runs; ++run) {
     const auto fit = calibrate_axis2_known(simulate2(t, phis, 0.002, rng));
     ASSERT_TRUE(fit.ok()) << fit.status().message();
     const double e[6] = {fit->params.a_x - t.a_x,     fit->params.b_x - t.b_x,
@@ -411,8 +418,8 @@ TEST(KnownOrientation2, MonteCarloSigmasAreHonest) {
     ++z.runs;
   }
   for (std::size_t i = 0; i < 6; ++i) {
-    EXPECT_GE(z.rms(i), 0.8) << i;
-    EXPECT_LE(z.rms(i), 1.25) << i;
+    EXPECT_GE(z.rms(i), 1.0 - test::widened(0.2, 250, runs)) << i;
+    EXPECT_LE(z.rms(i), 1.0 + test::widened(0.25, 250, runs)) << i;
   }
 }
 

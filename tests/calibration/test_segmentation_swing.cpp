@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "../support/effort.hpp"
 #include "accelcal/calibration/segmentation.hpp"
 #include "accelcal/simulation/virtual_accelerometer.hpp"
 
@@ -41,7 +42,8 @@ TEST(Segmentation, RotationSwingDoesNotBiasTheRadius) {
   motion.swing_amplitude_deg = 4.0;
   double z2 = 0.0, zsum = 0.0;
   int poses = 0;
-  for (std::uint64_t seed : {5, 6, 7}) {
+  const int sessions = test::repetitions(3, 1);
+  for (std::uint64_t seed = 5; seed < 5 + static_cast<std::uint64_t>(sessions); ++seed) {
     simulation::HandDevice device(sensor, motion, seed);
     const auto got = segment_session(device, 40, 4.0);
     ASSERT_TRUE(got.ok());
@@ -58,7 +60,7 @@ TEST(Segmentation, RotationSwingDoesNotBiasTheRadius) {
   // A bias common to all poses is what shrinks the scales: the mean of z
   // over 120 poses has a standard error of 0.09; ignoring the second-order
   // term gives about -0.36.
-  EXPECT_LT(std::abs(zsum / poses), 0.25);
+  EXPECT_LT(std::abs(zsum / poses), test::widened(0.25, 120, poses));
   EXPECT_LT(std::sqrt(z2 / poses), 1.4);
 }
 
@@ -111,9 +113,10 @@ TEST(Segmentation, GlitchesNeitherSplitPosesNorBiasTheRadius) {
   motion.swing_amplitude_deg = 4.0;
   std::vector<double> z;  // (|mean| − 1) / σ along gravity
   int recording = 0;
+  const auto per_rate = static_cast<std::uint64_t>(test::repetitions(10, 1));
   for (double rate : {0.0005, 0.002}) {
     motion.glitch_rate = rate;
-    for (std::uint64_t seed = 5; seed < 15; ++seed, ++recording) {
+    for (std::uint64_t seed = 5; seed < 5 + per_rate; ++seed, ++recording) {
       simulation::HandDevice device(sensor, motion, seed);
       const auto got = segment_session(device, 40, 4.0);
       ASSERT_TRUE(got.ok()) << "recording " << recording;
@@ -132,7 +135,7 @@ TEST(Segmentation, GlitchesNeitherSplitPosesNorBiasTheRadius) {
   const auto n = static_cast<double>(z.size());
   std::printf("glitches: %zu poses, mean z %+.3f, RMS z %.3f\n", z.size(), zsum / n,
               std::sqrt(z2 / n));
-  EXPECT_LT(std::abs(zsum / n), 0.12);
+  EXPECT_LT(std::abs(zsum / n), test::widened(0.12, 800, static_cast<int>(z.size())));
   EXPECT_LT(std::sqrt(z2 / n), 1.4);
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "../support/effort.hpp"
 #include "accelcal/calibration/transient_fit.hpp"
 #include "accelcal/transient.hpp"
 
@@ -126,7 +127,7 @@ TEST(TransientFit, StudysTwoAxesShareDampingAndFrequency) {
 
 TEST(TransientFit, UncertaintiesAreHonest) {
   // Monte Carlo: RMS of (error / reported σ) ≈ 1 for every parameter.
-  constexpr int kRuns = 100;
+  const int kRuns = test::repetitions(100, 20);
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-kPi, kPi);
   double z_off = 0.0, z_amp = 0.0, z_damp = 0.0, z_omega = 0.0;
@@ -146,8 +147,8 @@ TEST(TransientFit, UncertaintiesAreHonest) {
   }
   for (double z : {z_off, z_amp, z_damp, z_omega}) {
     const double rms = std::sqrt(z / kRuns);
-    EXPECT_GE(rms, 0.7);
-    EXPECT_LE(rms, 1.4);
+    EXPECT_GE(rms, 1.0 - test::widened(0.3, 100, kRuns));
+    EXPECT_LE(rms, 1.0 + test::widened(0.4, 100, kRuns));
   }
 }
 
@@ -155,7 +156,8 @@ TEST(TransientFit, RandomSwingsConvergeFromTheDataAlone) {
   // Slow to fast, light to heavy damping, any phase, jittered sample times.
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (int run = 0; run < 30; ++run) {
+  const int runs = test::repetitions(30, 8);
+  for (int run = 0; run < runs; ++run) {
     const double omega = 0.8 * std::pow(15.0 / 0.8, u(rng));
     const double damping = omega * (0.01 + 0.2 * u(rng));
     const Truth truth{0.05 + 0.3 * u(rng), damping, omega, kPi * (2 * u(rng) - 1), u(rng) - 0.5};

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../support/effort.hpp"
 #include "accelcal/io/recording.hpp"
 #include "tool_test.hpp"
 
@@ -28,9 +29,16 @@ class Capture : public accelcal_e2e::ToolTest {};
 // Every chip and every way of reading it: the capture calibrates, and the
 // calibration agrees with the truth the simulated device was built from.
 TEST_F(Capture, EveryChipAndReadModeCalibratesToTheTruth) {
+  // Every capture is checked; where the effort is reduced (emulated and
+  // sanitized runs) only one read mode per chip is also calibrated, each
+  // calibration costing a hundred captures.
+  const bool calibrate_all = accelcal::test::test_effort() >= 1.0;
+  int combination = 0;
   for (const char* chip : {"adxl345", "mpu6050", "lis3dh"}) {
     for (const char* mode : {"edge", "poll", "fifo"}) {
       SCOPED_TRACE(std::string(chip) + " " + mode);
+      const bool calibrate = calibrate_all || combination % 4 == 0;  // the diagonal
+      ++combination;
       const Outcome c = run(std::string("capture --device sim:") + chip +
                             " --rate 100 --seconds 130 --out rec.csv --truth truth.json "
                             "--read-mode " +
@@ -42,6 +50,7 @@ TEST_F(Capture, EveryChipAndReadModeCalibratesToTheTruth) {
       // The chip's own clock: 10 ms apart (FIFO times follow from it too).
       EXPECT_NEAR(rec.t[1000] - rec.t[999], 0.01, 1e-3);
       EXPECT_EQ(rec.has(accelcal::io::Column::kTempC), std::string(chip) == "mpu6050");
+      if (!calibrate) continue;
       const Outcome cal = run("calibrate --input rec.csv --out cal.json --truth truth.json --json");
       ASSERT_EQ(cal.code, 0) << cal.err;
       const auto j = nlohmann::json::parse(cal.out);

@@ -5,8 +5,10 @@
 #include <sys/wait.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -16,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "accelcal/crc32.hpp"
 #include "accelcal/io/calibration_json.hpp"
 #include "accelcal/io/recording.hpp"
 #include "tool_test.hpp"
@@ -382,6 +385,38 @@ TEST_F(Cli, ApplyRefusesABadCalibrationAndWritesNothing) {
   r = run("apply --cal one.json --input rec.csv --out new.csv");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_FALSE(fs::exists(path("new.csv")));
+}
+
+// A blob with a correct CRC whose parameters are no calibration (a = 0,
+// a < 0), and rows a calibration cannot turn into a finite reading: exit 2
+// naming the file (and the line), and nothing written.
+TEST_F(Cli, ApplyRefusesWhatDoesNotCalibrate) {
+  for (float a : {0.0f, -1.0f}) {
+    std::uint8_t blob[20] = {0x41, 0x43, 0x41, 0x4C, 20, 0, 1, 1};  // "ACAL", 20 bytes, v1, 1 axis
+    const float params[2] = {a, 0.01f};
+    std::memcpy(blob + 8, params, sizeof params);  // little-endian host
+    const std::uint32_t crc = accelcal::crc32(blob, 16);
+    for (int i = 0; i < 4; ++i) blob[16 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+    write("zero.bin", std::string(reinterpret_cast<const char*>(blob), sizeof blob));
+    const Outcome r = run("apply --blob zero.bin --out zero.json");
+    EXPECT_EQ(r.code, 2) << a << ": " << r.err;
+    EXPECT_NE(r.err.find("zero.bin: the blob holds no usable calibration"), std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(path("zero.json")));
+  }
+  // A drift so large that a row's temperature sends the reading to infinity.
+  ASSERT_EQ(run("simulate --preset study-1axis --mode fixture --out one.csv").code, 0);
+  ASSERT_EQ(run("calibrate --input one.csv --out one.json").code, 0);
+  nlohmann::json j = nlohmann::json::parse(slurp(path("one.json")));
+  j["temperature"] = {{"reference_c", 25.0}, {"bias_per_c", {1e300}}};
+  write("one.json", j.dump());
+  write("hot.csv", "t,ax,temp_c\n0,0.5,25\n0.01,0.5,1e10\n");
+  const Outcome r = run("apply --cal one.json --input hot.csv --out hot_out.csv");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("hot.csv:3: this reading does not calibrate to a finite value"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(path("hot_out.csv")));
 }
 
 TEST_F(Cli, BlobRoundTripAndCorruptBlobRefused) {

@@ -24,7 +24,16 @@ if(NOT cfg OR NOT cfgv)
 endif()
 
 # 1. CMake package, with the components this build has.
-run(${CMAKE_COMMAND} -S ${CONSUMER} -B ${WORK}/cmake -G ${GENERATOR}
+# A cross build's consumer is cross-built too, with the same toolchain file
+# (which confines find_package to the target's libraries, so the package is
+# named by its folder), and runs under the emulator.
+set(cross_args)
+get_filename_component(cfg_dir "${cfg}" DIRECTORY)
+if(TOOLCHAIN)
+  set(cross_args -DCMAKE_TOOLCHAIN_FILE=${TOOLCHAIN} -DACCELCAL_CROSS_LIBS=${CROSS_LIBS}
+                 -Daccelcal_DIR=${cfg_dir})
+endif()
+run(${CMAKE_COMMAND} -S ${CONSUMER} -B ${WORK}/cmake -G ${GENERATOR} ${cross_args}
     -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${PREFIX}
     # Built with the package's own flags: a sanitizer build's static libraries
     # need the sanitizer runtime at link time.
@@ -32,7 +41,7 @@ run(${CMAKE_COMMAND} -S ${CONSUMER} -B ${WORK}/cmake -G ${GENERATOR}
     -DACCELCAL_EXPECT_VERSION=${VERSION} -DWITH_IO=${WITH_IO} -DWITH_CERES=${WITH_CERES}
     -DWITH_LINUX=${WITH_LINUX} -DWITH_SIMULATION=${WITH_SIMULATION})
 run(${CMAKE_COMMAND} --build ${WORK}/cmake)
-run(${WORK}/cmake/consumer)
+run(${EMULATOR} ${WORK}/cmake/consumer)
 if(NOT LAST_OUTPUT MATCHES "accelcal ${VERSION} ok")
   message(FATAL_ERROR "consumer printed: ${LAST_OUTPUT}")
 endif()
@@ -46,12 +55,12 @@ if(PKG_CONFIG)
   separate_arguments(cflags UNIX_COMMAND "${cflags}")
   file(MAKE_DIRECTORY ${WORK}/pc)
   run(${CXX} -std=c++17 ${cflags} ${CONSUMER}/core_only.cpp -o ${WORK}/pc/core_only)
-  run(${WORK}/pc/core_only)
+  run(${EMULATOR} ${WORK}/pc/core_only)
 endif()
 
 # 3. The tool, when built.
 if(WITH_TOOL)
-  run(${PREFIX}/bin/accelcal --version)
+  run(${EMULATOR} ${PREFIX}/bin/accelcal --version)
   if(NOT LAST_OUTPUT MATCHES "${VERSION}")
     message(FATAL_ERROR "accelcal --version printed: ${LAST_OUTPUT}")
   endif()

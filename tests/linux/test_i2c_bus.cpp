@@ -137,11 +137,17 @@ TEST_F(I2cBusTest, AdapterWithoutPlainI2cIsRefusedAndClosed) {
 }
 
 TEST_F(I2cBusTest, NotAnI2cAdapter) {
-  sys.i2c_funcs_error = -ENOTTY;  // e.g. /dev/null
-  const Status s = bus.open("/dev/null", 0x53);
-  EXPECT_EQ(s.code(), StatusCode::kUnsupported);
-  EXPECT_THAT(bus.last_error(), HasSubstr("not an I2C adapter"));
-  EXPECT_THAT(sys.closes, ElementsAre(3));
+  // ENOTTY: e.g. /dev/null; ENOSYS: the same file under qemu-user.
+  for (int err : {ENOTTY, EINVAL, ENOSYS}) {
+    sys.i2c_funcs_error = -err;
+    sys.closes.clear();
+    const std::size_t opened = sys.opens.size();
+    const Status s = bus.open("/dev/null", 0x53);
+    EXPECT_EQ(s.code(), StatusCode::kUnsupported) << err;
+    EXPECT_THAT(bus.last_error(), HasSubstr("not an I2C adapter"));
+    EXPECT_EQ(sys.opens.size(), opened + 1);  // the file it opened is closed again
+    EXPECT_EQ(sys.closes.size(), 1u);
+  }
 }
 
 TEST_F(I2cBusTest, ReservedAddressesAreRefusedBeforeOpening) {

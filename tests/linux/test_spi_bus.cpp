@@ -154,9 +154,12 @@ TEST_F(SpiBusTest, SetupIoctlFailureClosesTheDevice) {
 
 TEST_F(SpiBusTest, NotAnSpidevDevice) {
   sys.spi_failing_request = SPI_IOC_RD_MODE;
-  sys.spi_failing_error = -ENOTTY;
-  EXPECT_EQ(bus.open("/dev/ttyS0", 3, 1000000).code(), StatusCode::kUnsupported);
-  EXPECT_THAT(bus.last_error(), HasSubstr("spidev"));
+  // ENOTTY: a tty; ENOSYS: the same file under qemu-user.
+  for (int err : {ENOTTY, EINVAL, ENOSYS}) {
+    sys.spi_failing_error = -err;
+    EXPECT_EQ(bus.open("/dev/ttyS0", 3, 1000000).code(), StatusCode::kUnsupported) << err;
+    EXPECT_THAT(bus.last_error(), HasSubstr("spidev"));
+  }
 }
 
 TEST_F(SpiBusTest, TransferErrorsMapToDocumentedCodes) {

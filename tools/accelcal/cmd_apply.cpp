@@ -59,6 +59,21 @@ int write_blob(const io::CalibrationFile& cal, const std::string& path) {
   return kExitOk;
 }
 
+// Why apply cannot use a calibration, or "": what the file reader checks,
+// and that the model can be inverted.
+std::string unusable(const io::CalibrationFile& cal) {
+  if (std::string problem = io::calibration_problem(cal); !problem.empty()) return problem;
+  if (cal.axes == 1) {
+    const Status s = validate(Axis1Params<double>{cal.one.a, cal.one.b});
+    if (!s.ok()) return s.message();
+  }
+  if (cal.axes == 2) {
+    const auto inv = Axis2Inverse<double>::create(axis2_params(cal.two));
+    if (!inv.ok()) return inv.status().message();
+  }
+  return "";
+}
+
 // Blob -> JSON: the blob holds parameters only, so the uncertainties are
 // unknown (written as 0) and the method says where the file came from.
 int read_blob(const std::string& blob_path, const std::string& out) {
@@ -102,8 +117,23 @@ int read_blob(const std::string& blob_path, const std::string& out) {
     if (!p.ok()) throw ToolError(kExitBadInput, name + ": " + p.status().message());
     cal.three.scale = axis3_scale(*p);
   }
+  // A blob's CRC only says it arrived as written: what it holds must still
+  // be a calibration apply can use (not a = 0 nor a negative scale).
+  if (const std::string problem = unusable(cal); !problem.empty()) {
+    throw ToolError(kExitBadInput, name + ": the blob holds no usable calibration: " + problem);
+  }
   io::write_calibration(out, cal);
   return kExitOk;
+}
+
+// A row the calibration cannot turn into a finite calibrated reading (it
+// overflows, or the drift-corrected value is not finite): the input or the
+// calibration is out of range. Nothing is written (the output is committed
+// only at the end).
+[[noreturn]] void not_a_reading(const io::RecordingReader& reader, const std::string& why) {
+  throw ToolError(kExitBadInput, reader.source() + ":" + std::to_string(reader.line()) +
+                                     ": this reading does not calibrate to a finite value (" + why +
+                                     "): the reading or the calibration is out of range");
 }
 
 int run_apply(const ApplyOptions& o) {
@@ -134,13 +164,11 @@ int run_apply(const ApplyOptions& o) {
   if (axes == 1) columns = {"t", "gx", "alpha_deg"};
 
   // Everything that can be refused is checked before the output exists.
+  if (const std::string problem = unusable(cal); !problem.empty())
+    throw ToolError(kExitBadInput, o.cal + ": " + problem);
   const Axis1Params<double> p1{cal.one.a, cal.one.b};
   const Result<Axis2Inverse<double>> inv2 = Axis2Inverse<double>::create(axis2_params(cal.two));
   const Axis3Correction<double> c3{cal.three.correction, cal.three.bias};
-  if (axes == 1 && !validate(p1).ok())
-    throw ToolError(kExitBadInput, o.cal + ": " + validate(p1).message());
-  if (axes == 2 && !inv2.ok())
-    throw ToolError(kExitBadInput, o.cal + ": " + inv2.status().message());
 
   io::AtomicOutput out(o.out);
   io::CsvWriter writer(out, columns, {"accelcal apply --cal " + o.cal});
@@ -177,16 +205,22 @@ int run_apply(const ApplyOptions& o) {
     }
     if (axes == 1) {
       const Result<Axis1Angle<double>> a = invert_axis1(p1, s.ax);
-      if (!a.ok()) throw ToolError(kExitInternal, "1-axis inversion failed");
+      if (!a.ok()) not_a_reading(reader, a.status().message());
+      if (!std::isfinite(a->g)) not_a_reading(reader, "the corrected reading overflows");
       clamped += a->clamped ? 1 : 0;
       writer.row({s.t, a->g, a->alpha / kDeg});
     } else if (axes == 2) {
       const Result<Axis2Angle<double>> a = inv2->invert(s.ax, s.az);
-      if (!a.ok()) throw ToolError(kExitInternal, "2-axis inversion failed");
+      if (!a.ok()) not_a_reading(reader, a.status().message());
+      if (!std::isfinite(a->gx) || !std::isfinite(a->gz)) {
+        not_a_reading(reader, "the corrected reading overflows");
+      }
       writer.row({s.t, a->gx, a->gz, a->phi / kDeg});
     } else {
       const Result<Vector3<double>> g = correct_axis3(c3, Vector3<double>(s.ax, s.ay, s.az));
-      if (!g.ok()) throw ToolError(kExitInternal, "3-axis correction failed");
+      if (!g.ok() || !g->allFinite()) {
+        not_a_reading(reader, g.ok() ? "the corrected reading overflows" : g.status().message());
+      }
       const auto sph = spherical_from_gravity(*g);
       const auto rp = roll_pitch_from_gravity(*g);
       // A zero vector has no direction: angles 0, counted in a warning.

@@ -548,6 +548,23 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
     if (diagnostics != nullptr) *diagnostics = diag;
     return st;
   };
+  const auto drift_undetermined = [&](const std::vector<std::string>& weak) {
+    diag.worst_determined = weak;
+    diag.message =
+        "gravity-norm: the temperatures do not separate the bias drift from the bias "
+        "(" +
+        join(weak) +
+        " undetermined): record poses at several temperatures, or calibrate "
+        "with --temperature off";
+    return fail(Status(StatusCode::kRankDeficient,
+                       "gravity-norm: the temperatures leave the drift undetermined"));
+  };
+  // Every pose at one temperature (asked for with kOn): no drift can be told
+  // from the bias, and the solver would be handed parameters with no
+  // gradient at all.
+  if (fit_t && std::all_of(dt.begin(), dt.end(), [&](double x) { return x == dt.front(); })) {
+    return drift_undetermined({"k_x", "k_y", "k_z"});
+  }
 
   // 1. Start: the algebraic ellipsoid, weighted by the poses' rough σ.
   Params start;
@@ -698,17 +715,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
     }
     // The plan with the drift's correlations (they can dominate a scale).
     plan(p, info, typical_sigma(p), options.target, &diag);
-    if (!weak.empty()) {
-      diag.worst_determined = weak;
-      diag.message =
-          "gravity-norm: the temperatures do not separate the bias drift from the bias "
-          "(" +
-          join(weak) +
-          " undetermined): record poses at several temperatures, or calibrate "
-          "with --temperature off";
-      return fail(Status(StatusCode::kRankDeficient,
-                         "gravity-norm: the temperatures leave the drift undetermined"));
-    }
+    if (!weak.empty()) return drift_undetermined(weak);
   }
 
   // 5. Covariance of (b, c) in gravity units.

@@ -44,7 +44,9 @@ Status LinuxI2cBus::open(const std::string& path, std::uint16_t address) {
   if (r < 0) {
     const int err = -r;
     close();
-    if (err == ENOTTY || err == EINVAL) {
+    // ENOSYS: the request is unknown to what handles it (qemu-user passes
+    // no I2C ioctls to the kernel), which for this file means the same.
+    if (err == ENOTTY || err == EINVAL || err == ENOSYS) {
       return fail(Status(StatusCode::kUnsupported, "not an i2c adapter"),
                   path + ": not an I2C adapter (I2C_FUNCS: " + detail::errno_text(err) + ")");
     }

@@ -44,7 +44,9 @@ Status LinuxSpiBus::open(const std::string& path, std::uint8_t mode, std::uint32
 Status LinuxSpiBus::setup(std::uint8_t mode, std::uint32_t speed_hz) {
   const auto ioctl_failed = [this](const char* what, int r) {
     const int err = -r;
-    if (err == ENOTTY || err == EINVAL) {
+    // ENOSYS: the request is unknown to what handles it (qemu-user passes
+    // no spidev ioctls to the kernel), which for this file means the same.
+    if (err == ENOTTY || err == EINVAL || err == ENOSYS) {
       return fail(Status(StatusCode::kUnsupported, "spi: setting refused"),
                   path_ + ": " + what + " refused (" + detail::errno_text(err) +
                       "); is this an spidev device?");
