@@ -72,6 +72,26 @@ TEST_F(Capture, RawWritesCounts) {
   EXPECT_NE(slurp(path("raw.csv")).find("# unit: counts"), std::string::npos);
 }
 
+// A write error (a full disk; here a file size limit): exit 4, OUT not
+// created, OUT.partial a valid recording of the samples the message says
+// it kept, cut at a row.
+TEST_F(Capture, WriteErrorKeepsAValidPartial) {
+  const Outcome c =
+      run_with_file_limit("capture --device sim --rate 100 --seconds 60 --out rec.csv", 50);
+  EXPECT_EQ(c.code, 4) << c.err;
+  EXPECT_NE(c.err.find("rec.csv"), std::string::npos) << c.err;
+  EXPECT_NE(c.err.find("File too large"), std::string::npos) << c.err;
+  EXPECT_FALSE(std::filesystem::exists(path("rec.csv")));
+  const std::size_t at = c.err.find("kept ");
+  ASSERT_NE(at, std::string::npos) << c.err;
+  const unsigned long kept = std::stoul(c.err.substr(at + 5));
+  EXPECT_GT(kept, 100u);
+  EXPECT_LT(kept, 6000u);
+  const auto rec = accelcal::io::read_recording(path("rec.csv.partial").string());
+  EXPECT_EQ(rec.size(), kept);
+  EXPECT_LE(std::filesystem::file_size(path("rec.csv.partial")), 50u * 512u);
+}
+
 // A fault after samples have arrived: exit 4 naming the device, OUT left as
 // it was, OUT.partial a valid recording of what came before the fault.
 TEST_F(Capture, FaultsStopWithExit4AndKeepAValidPartial) {

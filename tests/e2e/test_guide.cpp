@@ -98,6 +98,20 @@ TEST_F(Guide, ADeviceThatFailsMidSession) {
   EXPECT_GT(rec.size(), 1000u);
 }
 
+// The recording's disk fills up: exit 4, no calibration, the recording so
+// far a valid one.
+TEST_F(Guide, AFullDiskStopsWithAValidRecord) {
+  const Outcome r =
+      run_with_file_limit("guide --device sim --yes --out cal.json --record rec.csv", 50);
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no calibration written"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(path("cal.json")));
+  EXPECT_FALSE(std::filesystem::exists(path("rec.csv")));
+  const auto rec = accelcal::io::read_recording(path("rec.csv.partial").string());
+  EXPECT_GT(rec.size(), 100u);
+}
+
 TEST_F(Guide, InterruptWritesNoCalibration) {
   EXPECT_EQ(run_and_interrupt("guide --device sim --realtime --yes --out cal.json", 2500), 130);
   const std::string err = slurp(path("err.txt"));

@@ -47,11 +47,24 @@ class ToolTest : public ::testing::Test {
 
   // Runs `accelcal ARGS` in the test's folder, capturing stdout and stderr.
   Outcome run(const std::string& args, const std::string& stdin_text = "") const {
+    return run_after("", args, stdin_text);
+  }
+
+  // The same with every file it writes limited to `blocks` × 512 bytes
+  // (ulimit -f) and SIGXFSZ ignored: a write beyond the limit then fails
+  // with EFBIG, as one on a full disk fails with ENOSPC.
+  Outcome run_with_file_limit(const std::string& args, int blocks) const {
+    return run_after("ulimit -f " + std::to_string(blocks) + " && trap '' XFSZ && ", args, "");
+  }
+
+ private:
+  Outcome run_after(const std::string& prefix, const std::string& args,
+                    const std::string& stdin_text) const {
     const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr", in = dir_ / ".stdin";
     std::ofstream(in) << stdin_text;
-    const std::string cmd = "cd '" + dir_.string() + "' && " + ACCELCAL_TOOL_COMMAND + " " + args +
-                            " <'" + in.string() + "' >'" + out.string() + "' 2>'" + err.string() +
-                            "'";
+    const std::string cmd = "cd '" + dir_.string() + "' && " + prefix + ACCELCAL_TOOL_COMMAND +
+                            " " + args + " <'" + in.string() + "' >'" + out.string() + "' 2>'" +
+                            err.string() + "'";
     const int status = std::system(cmd.c_str());
     Outcome r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -60,6 +73,7 @@ class ToolTest : public ::testing::Test {
     return r;
   }
 
+ protected:
   // Starts `accelcal ARGS` in the test's folder (stdout to out.txt, stderr
   // to err.txt), sends SIGINT after `delay_ms` and returns its exit code
   // (-1 if it did not exit normally).

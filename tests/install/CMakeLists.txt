@@ -19,7 +19,9 @@ set_tests_properties(install.consumer PROPERTIES LABELS install RUN_SERIAL TRUE 
 # The Debian package (CPack): contents, Depends against the tool's shared
 # libraries, the unpacked tool run (under the emulator in a cross build), and
 # natively an installation with dpkg into a throwaway root.
-if(ACCELCAL_WITH_TOOL)
+# Not for a sanitized build: its tool needs the sanitizer runtimes, and such a
+# package is never shipped.
+if(ACCELCAL_WITH_TOOL AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   find_program(ACCELCAL_DPKG_DEB dpkg-deb)
   if(ACCELCAL_DPKG_DEB)
     if(CMAKE_CROSSCOMPILING)

@@ -3,14 +3,7 @@
 # shared libraries against the Depends field, `accelcal --version` from the
 # unpacked package, and (on a native build) an installation with dpkg into a
 # throwaway root, then a consumer project built against that root.
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    string(REPLACE ";" " " cmd "${ARGN}")
-    message(FATAL_ERROR "failed (${rc}): ${cmd}\n${out}\n${err}")
-  endif()
-  set(LAST_OUTPUT "${out}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/run.cmake)
 
 function(regex_escape text out)
   string(REGEX REPLACE "([][+.*?()^$|\\\\])" "\\\\\\1" escaped "${text}")

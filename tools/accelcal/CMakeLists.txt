@@ -12,6 +12,7 @@ add_executable(
   cmd_capture.cpp
   device.cpp
   sampler.cpp
+  partial_recording.cpp
   interrupt.cpp
   cmd_guide.cpp
   guide_text.cpp

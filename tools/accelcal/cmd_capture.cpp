@@ -1,7 +1,7 @@
 // accelcal capture: samples from a chip (on I2C/SPI, or simulated) to a
 // recording CSV, written as OUT.partial as it goes and renamed to OUT when
-// complete; after a fault or Ctrl-C the .partial stays as a valid recording
-// up to that moment.
+// complete; after a fault, Ctrl-C or a write error the .partial stays as a
+// valid recording up to that moment.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -21,6 +21,7 @@
 #include "command.hpp"
 #include "device.hpp"
 #include "interrupt.hpp"
+#include "partial_recording.hpp"
 #include "progress.hpp"
 #include "sampler.hpp"
 #include "truth.hpp"
@@ -67,36 +68,33 @@ int run_capture(const CaptureOptions& o) {
     io::write_calibration(o.truth, truth);
   }
 
-  io::AtomicOutput out(o.out, io::AtomicOutput::Mode::kPartial);
   const io::RecordingLayout layout = sampler.has_thermometer()
                                          ? io::RecordingLayout::make(3, {io::Column::kTempC})
                                          : io::RecordingLayout::make(3);
-  io::RecordingWriter writer(
-      out, layout,
-      {"accelcal capture --device " + o.dev.device, device->describe(), sampler.describe(),
-       std::string("unit: ") + (o.raw ? "counts" : "g")});
+  PartialRecording rec(o.out, layout,
+                       {"accelcal capture --device " + o.dev.device, device->describe(),
+                        sampler.describe(), std::string("unit: ") + (o.raw ? "counts" : "g")},
+                       rate);
 
   InterruptGuard interrupts;
   Progress bar("capture");
-  const auto flush_every = static_cast<std::uint64_t>(std::max(1.0, rate / 4.0));
-  std::uint64_t n = 0;
   // Stops the capture: the samples so far stay in OUT.partial.
   auto stop = [&](ExitCode code, const std::string& message) {
     bar.finish();
     std::string m = message;
-    if (n > 0) {
-      out.flush();
-      out.keep_partial(true);
-      std::ostringstream kept;
-      kept << "\nkept " << n << " samples (" << static_cast<double>(n) * period_s << " s) in "
-           << out.working_path() << ", a valid recording up to that moment";
-      m += kept.str();
+    const std::uint64_t kept = rec.keep();
+    if (kept > 0) {
+      std::ostringstream text;
+      text << "\nkept " << kept << " samples (" << static_cast<double>(kept) * period_s << " s) in "
+           << rec.working_path() << ", a valid recording up to that moment";
+      m += text.str();
     } else {
       m += "\nno sample arrived: nothing written";
     }
     throw CaptureStop(code, m);
   };
 
+  std::uint64_t n = 0;
   while (n < total) {
     if (InterruptGuard::interrupted()) {
       stop(static_cast<ExitCode>(kExitInterrupted), "capture interrupted");
@@ -107,13 +105,16 @@ int run_capture(const CaptureOptions& o) {
     } catch (const DeviceFault& e) {
       stop(kExitDevice, e.what());
     }
-    writer.write(recording_row(r));
+    try {
+      rec.write(r);
+    } catch (const io::OutputError& e) {
+      stop(kExitDevice, e.what());  // a full disk: what reached it stays
+    }
     ++n;
-    if (n % flush_every == 0) out.flush();
     if ((n & 0xff) == 0) bar.update(n, total);
   }
   bar.finish();
-  out.commit();
+  rec.commit();
   std::cerr << "capture: " << n << " samples (" << n * period_s << " s at " << rate << " Hz) from "
             << device->describe() << " -> " << io::output_display_name(o.out) << "\n";
   return kExitOk;

@@ -22,6 +22,7 @@
 #include "gravity_norm_output.hpp"
 #include "guide_text.hpp"
 #include "interrupt.hpp"
+#include "partial_recording.hpp"
 #include "progress.hpp"
 #include "sampler.hpp"
 
@@ -108,22 +109,19 @@ int run_guide(const GuideOptions& o) {
   so.max_poses = o.max_poses;
   calibration::GuidedSession session(so);
 
-  std::optional<io::AtomicOutput> record;
-  std::optional<io::RecordingWriter> writer;
+  std::optional<PartialRecording> record;
   if (!o.record.empty()) {
-    record.emplace(o.record, io::AtomicOutput::Mode::kPartial);
-    writer.emplace(*record,
+    record.emplace(o.record,
                    sampler.has_thermometer() ? io::RecordingLayout::make(3, {io::Column::kTempC})
                                              : io::RecordingLayout::make(3),
                    std::vector<std::string>{"accelcal guide --device " + dev.device,
-                                            device->describe(), sampler.describe(), "unit: g"});
+                                            device->describe(), sampler.describe(), "unit: g"},
+                   sampler.rate_hz());
   }
   // What a stop keeps: never a calibration; the recording up to then.
   auto stop = [&](int code, const std::string& why) -> int {
     std::string m = why + "\nno calibration written";
-    if (record && sampler.samples() > 0) {
-      record->flush();
-      record->keep_partial(true);
+    if (record && record->keep() > 0) {
       m += "; the recording so far is in " + record->working_path();
     }
     std::cerr << "error: " << m << "\n";
@@ -166,8 +164,12 @@ int run_guide(const GuideOptions& o) {
     } catch (const DeviceFault& e) {
       return stop(kExitDevice, e.what());
     }
-    if (writer) {
-      writer->write(recording_row(r));
+    if (record) {
+      try {
+        record->write(r);
+      } catch (const io::OutputError& e) {
+        return stop(kExitDevice, e.what());  // a full disk: what reached it stays
+      }
     }
     const Eigen::Vector3d reading(r.x, r.y, r.z);
     const calibration::SessionEvent e = session.push(r.t, reading, r.temp_c);

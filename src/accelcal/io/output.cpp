@@ -110,7 +110,8 @@ void AtomicOutput::discard() noexcept {
   if (fd_ >= 0 && fd_ != STDOUT_FILENO) ::close(fd_);
   fd_ = -1;
   used_ = 0;
-  if (!direct_ && !work_path_.empty() && !(mode_ == Mode::kPartial && keep_partial_ && !failed_)) {
+  const bool keep = mode_ == Mode::kPartial && keep_partial_ && (!failed_ || cut_back_);
+  if (!direct_ && !work_path_.empty() && !keep) {
     ::unlink(work_path_.c_str());
   }
 }
@@ -125,8 +126,16 @@ void AtomicOutput::write_out(const char* data, std::size_t size) {
     const ssize_t n = ::write(fd_, data, size);
     if (n < 0) {
       if (errno == EINTR) continue;
-      fail("write", errno);
+      const int err = errno;
+      // A partial stays a valid prefix: whatever part of a row reached the
+      // disk after the last flush() goes again (ENOSPC, EFBIG, EIO alike).
+      if (mode_ == Mode::kPartial && !direct_) {
+        cut_back_ = ::ftruncate(fd_, static_cast<off_t>(last_flush_)) == 0 &&
+                    ::lseek(fd_, static_cast<off_t>(last_flush_), SEEK_SET) >= 0;
+      }
+      fail("write", err);
     }
+    on_disk_ += static_cast<std::uint64_t>(n);
     data += n;
     size -= static_cast<std::size_t>(n);
   }
@@ -136,7 +145,7 @@ void AtomicOutput::write(std::string_view bytes) {
   if (committed_ || fd_ < 0) fail("write: the output is already closed", 0);
   total_ += bytes.size();
   if (bytes.size() > buf_.size() - used_) {
-    flush();
+    flush_buffer();
     if (bytes.size() >= buf_.size()) {
       write_out(bytes.data(), bytes.size());
       return;
@@ -155,7 +164,7 @@ std::ostream& AtomicOutput::stream() {
   return *stream_;
 }
 
-void AtomicOutput::flush() {
+void AtomicOutput::flush_buffer() {
   if (fd_ < 0) return;
   if (used_ > 0) {
     const std::size_t n = used_;
@@ -164,9 +173,16 @@ void AtomicOutput::flush() {
   }
 }
 
+void AtomicOutput::flush() {
+  if (failed_) return;  // after a write error the file ends at the last flush
+  flush_buffer();
+  last_flush_ = on_disk_;
+}
+
 void AtomicOutput::commit() {
   if (committed_) return;
   if (fd_ < 0) fail("write: the output is already closed", 0);
+  if (failed_) fail("write: an earlier write failed", 0);
   flush();
   if (direct_) {
     // fsync fails with EINVAL on pipes and terminals: nothing to sync there.

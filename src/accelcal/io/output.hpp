@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <ostream>
 #include <string>
@@ -28,6 +29,8 @@ class AtomicOutput {
     kTemporary,
     /// "NAME.partial", flushed as it goes (capture): removed unless
     /// committed, or kept as a valid prefix once keep_partial(true) is set.
+    /// A write that fails (a full disk) cuts the file back to what the last
+    /// flush() wrote, so what is kept ends where the caller flushed.
     kPartial,
   };
 
@@ -44,7 +47,9 @@ class AtomicOutput {
   /// An ostream over write(), for code that formats with <<. It throws the
   /// OutputError through (badbit is in its exception mask).
   std::ostream& stream();
-  /// Hands the buffered bytes to the OS (write(2)); no fsync.
+  /// Hands the buffered bytes to the OS (write(2)); no fsync. Called
+  /// where the content is whole (after a row): Mode::kPartial cuts back to
+  /// there on a later write error.
   void flush();
   /// Flushes, fsyncs and closes the temporary and renames it over the target.
   /// On failure the temporary is removed and OutputError thrown.
@@ -62,6 +67,7 @@ class AtomicOutput {
 
  private:
   void write_out(const char* data, std::size_t size);
+  void flush_buffer();
   void discard() noexcept;
   [[noreturn]] void fail(const std::string& action, int errnum);
 
@@ -74,6 +80,9 @@ class AtomicOutput {
   bool committed_ = false;
   bool keep_partial_ = false;
   bool failed_ = false;
+  bool cut_back_ = false;         // kPartial: failed, and truncated to the last flush()
+  std::uint64_t on_disk_ = 0;     // bytes write(2) took
+  std::uint64_t last_flush_ = 0;  // on_disk_ after the last flush()
   std::vector<char> buf_;
   std::size_t used_ = 0;
   std::size_t total_ = 0;
