@@ -37,6 +37,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "accelcal/result.hpp"
 #include "accelcal/status.hpp"
@@ -67,6 +68,12 @@ struct StaticDetectorConfig {
   /// Optional prior floor (per-axis variance, e.g. from the datasheet's
   /// noise density); ≤ 0 means learn it from the first windows.
   Scalar initial_floor = Scalar(0);
+  /// Where the readings pin (a chip's full scale). A window with a sample at
+  /// or beyond either on an axis does not step that axis' floor: a clipped
+  /// axis' spread is not its noise, and a floor dragged down by it would
+  /// make every later still window look like motion. Default: no limits.
+  Scalar clip_low = -std::numeric_limits<Scalar>::infinity();
+  Scalar clip_high = std::numeric_limits<Scalar>::infinity();
 };
 
 /// One still interval.
@@ -99,7 +106,7 @@ class StaticDetector {
   /// non-finite or out of its domain: 1 < enter_ratio < leave_ratio,
   /// outlier_k > 0, max_outlier_run ≥ 1, 0 < floor_quantile < 1,
   /// 0 < floor_step ≤ 1, 0 ≤ motion_weight ≤ 1, min_variance > 0,
-  /// min_still_duration ≥ 0.
+  /// min_still_duration ≥ 0, clip_low < clip_high.
   Status configure(const Config& config) noexcept {
     using std::isfinite;
     const Config& c = config;
@@ -112,7 +119,8 @@ class StaticDetector {
         !(c.floor_quantile > Scalar(0) && c.floor_quantile < Scalar(1)) ||
         !(c.floor_step > Scalar(0) && c.floor_step <= Scalar(1)) ||
         !(c.motion_weight >= Scalar(0) && c.motion_weight <= Scalar(1)) ||
-        !(c.min_variance > Scalar(0)) || !(c.min_still_duration >= Scalar(0))) {
+        !(c.min_variance > Scalar(0)) || !(c.min_still_duration >= Scalar(0)) ||
+        !(c.clip_low < c.clip_high)) {
       return Status(StatusCode::kInvalidArgument, "static detector configuration out of domain");
     }
     config_ = config;
@@ -292,14 +300,22 @@ class StaticDetector {
     if (floor_ready_ && !fresh_) return;
     fresh_ = false;
     const Vector v = window_variance().cwiseMax(config_.min_variance);
+    const Eigen::Matrix<bool, kAxes, 1> clipped = window_clipped();
     if (!floor_ready_) {
       floor_ = v;
       log_sum_ = v.array().log().matrix();
-      warm_.setConstant(1);
+      for (int a = 0; a < kAxes; ++a) warm_[a] = clipped[a] ? 0 : 1;
       floor_ready_ = true;
       return;
     }
     for (int a = 0; a < kAxes; ++a) {
+      if (clipped[a]) continue;
+      if (warm_[a] == 0) {  // the first unclipped window of this axis
+        floor_[a] = v[a];
+        log_sum_[a] = log(v[a]);
+        warm_[a] = 1;
+        continue;
+      }
       if (v[a] < Scalar(0.1) * floor_[a]) {
         // Far below: the floor was seeded by motion (a still window of 25
         // is this low with odds ~1e-8). Jump halfway in log, warm up again.
@@ -320,6 +336,18 @@ class StaticDetector {
       }
       if (floor_[a] < config_.min_variance) floor_[a] = config_.min_variance;
     }
+  }
+
+  // Per axis: a sample of the window at or beyond the clip limits.
+  Eigen::Matrix<bool, kAxes, 1> window_clipped() const noexcept {
+    Eigen::Matrix<bool, kAxes, 1> out;
+    for (int a = 0; a < kAxes; ++a) {
+      out[a] = false;
+      for (int i = 0; i < count_ && !out[a]; ++i) {
+        out[a] = buf_(a, i) <= config_.clip_low || buf_(a, i) >= config_.clip_high;
+      }
+    }
+    return out;
   }
 
   // While an axis' floor rests on few windows it is unsure (one window of

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -95,10 +96,14 @@ struct Feeder {
   std::normal_distribution<double> noise{0.0, 0.002};
   double t = 0.0;
   std::vector<SessionEvent> events;
+  /// Readings pin at ±clip (a chip's full scale).
+  double clip = std::numeric_limits<double>::infinity();
 
   void hold(const Eigen::Vector3d& reading, double seconds) {
     for (double end = t + seconds; t < end; t += 0.01) {
-      const Eigen::Vector3d r = reading + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+      const Eigen::Vector3d r = (reading + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)))
+                                    .cwiseMax(-clip)
+                                    .cwiseMin(clip);
       const SessionEvent e = s.push(t, r, std::nan(""));
       if (e.kind != Kind::kNone) events.push_back(e);
     }
@@ -132,6 +137,35 @@ TEST(GuidedSession, APoseRepeatedIsTooClose) {
   EXPECT_EQ(f.events.back().other, 0);
   EXPECT_EQ(session.poses().size(), 1u);
   EXPECT_NE(f.events.back().message.find("pose 1"), std::string::npos);
+}
+
+// Readings pinned at ±0.9 g: a face-up pose cannot be measured and is not
+// kept (at once, not after waiting); a corner-up one, 0.58 g on each axis,
+// is measured as usual.
+TEST(GuidedSession, APoseAtTheFullScaleIsNotKept) {
+  GuidedSessionOptions o;
+  o.clip_low = -0.9;
+  o.clip_high = 0.9;
+  GuidedSession session(o);
+  Feeder f(session);
+  f.clip = 0.9;
+  const Eigen::Vector3d face = session.next_orientation().u;
+  ASSERT_GT(face.cwiseAbs().maxCoeff(), 0.99) << "the plan starts with a face up";
+  f.hold(face, 2.0);
+  ASSERT_TRUE(f.saw(Kind::kSaturated));
+  EXPECT_EQ(session.poses().size(), 0u);
+  const SessionEvent& e = f.events.back();
+  EXPECT_EQ(e.kind, Kind::kSaturated);
+  Eigen::Index axis = 0;
+  face.cwiseAbs().maxCoeff(&axis);
+  const std::string expect = std::string(1, "xyz"[axis]) + " at its full scale (" +
+                             (face[axis] > 0 ? "+0.9" : "-0.9") + ") in ";
+  EXPECT_EQ(e.message.rfind(expect, 0), 0u) << e.message;
+  EXPECT_EQ(f.events.size(), 1u) << "one event, then it waits for a move";
+  f.move();
+  f.hold(Eigen::Vector3d(1.0, -1.0, 1.0).normalized(), 2.0);
+  EXPECT_EQ(f.events.back().kind, Kind::kAccepted);
+  EXPECT_EQ(session.poses().size(), 1u);
 }
 
 TEST(GuidedSession, APoseThatMovedIsDropped) {

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <Eigen/Core>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -156,6 +158,54 @@ TEST(Segmentation, ThirtyPosesWithoutSwings) {
   check(r, *got, &fitted, &rms_z);
 }
 
+// Readings clipped at ±0.9 (a chip whose full scale is below what it
+// feels): poses pinned on an axis say so, the others are measured as if
+// nothing were clipped, also when only their swing hit the limit (no fit
+// over a cut-off swing).
+TEST(Segmentation, SaturatedPosesAreCountedAndCutSwingsNotFitted) {
+  Recording r = make(30, 1);
+  constexpr double kClip = 0.9;
+  r.x = r.x.cwiseMax(-kClip).cwiseMin(kClip);
+  SegmentationOptions o;
+  o.clip_low = -kClip;
+  o.clip_high = kClip;
+  const Result<std::vector<RecordedPose>> got = segment_recording(r.t, r.x, o);
+  ASSERT_TRUE(got.ok()) << got.status().message();
+  ASSERT_EQ(got->size(), r.poses.size());
+  int pinned = 0, clean = 0;
+  for (std::size_t i = 0; i < got->size(); ++i) {
+    const TruePose& p = r.poses[i];
+    const RecordedPose& q = (*got)[i];
+    SCOPED_TRACE(::testing::Message() << "pose " << i << " g " << p.g.transpose());
+    const double top = p.g.cwiseAbs().maxCoeff();
+    if (top > kClip + 5 * kNoise) {
+      ++pinned;
+      std::size_t most = 0;
+      for (int a = 0; a < 3; ++a) {
+        if (std::abs(p.g[a]) > kClip + 5 * kNoise) {
+          // Every still sample of that axis (glitches aside) sits at the limit.
+          EXPECT_GE(q.saturated[static_cast<std::size_t>(a)] + 3, q.samples) << "axis " << a;
+        }
+        most = std::max(most, q.saturated[static_cast<std::size_t>(a)]);
+      }
+      EXPECT_GT(most, 0u);
+    } else if (top < kClip - 5 * kNoise) {
+      ++clean;
+      EXPECT_EQ(q.saturated, (std::array<std::size_t, 3>{0, 0, 0}));
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_LT(std::abs(q.mean[a] - p.g[a]), 4.0 * q.mean_sigma[a]) << "axis " << a;
+      }
+    }
+  }
+  EXPECT_GE(pinned, 5);
+  EXPECT_GE(clean, 5);
+  // Without limits nothing is counted.
+  const Result<std::vector<RecordedPose>> blind = segment_recording(r.t, r.x);
+  ASSERT_TRUE(blind.ok());
+  for (const RecordedPose& q : *blind)
+    EXPECT_EQ(q.saturated, (std::array<std::size_t, 3>{0, 0, 0}));
+}
+
 TEST(Segmentation, RefusesBadInput) {
   Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(20, 0.0, 0.19);
   EXPECT_EQ(segment_recording(t, Eigen::MatrixXd::Zero(20, 4)).status().code(),
@@ -166,6 +216,13 @@ TEST(Segmentation, RefusesBadInput) {
   back[5] = -1.0;
   EXPECT_EQ(segment_recording(back, Eigen::MatrixXd::Zero(20, 3)).status().code(),
             StatusCode::kInvalidArgument);
+  for (double high : {-1.0, 1.0, std::nan("")}) {
+    SegmentationOptions o;
+    o.clip_low = 1.0;
+    o.clip_high = high;
+    EXPECT_EQ(segment_recording(t, Eigen::MatrixXd::Zero(20, 3), o).status().code(),
+              StatusCode::kInvalidArgument);
+  }
 }
 
 }  // namespace

@@ -145,6 +145,34 @@ TEST(StaticDetector, ManySeedsNoMissNoSplit) {
   }
 }
 
+// Readings clipped at ±0.8 g (a chip's full scale), and the detector told
+// so: an axis pinned through a pose, or clipped in part, has a spread far
+// below its noise, which must not drag its noise floor down so far that the
+// next, noisy poses look like motion.
+TEST(StaticDetector, APinnedAxisDoesNotHideLaterPoses) {
+  int pinned_poses = 0;
+  for (unsigned seed = 100; seed < 120; ++seed) {
+    SCOPED_TRACE(seed);
+    Recording r = make_recording({2.0, 1.2, 2.7, 0.9, 3.5}, {1.1, 0.8, 2.0, 1.4}, seed);
+    for (Eigen::Vector3d& x : r.x) x = x.cwiseMax(-0.8).cwiseMin(0.8);
+    StaticDetector<double, 3, kWindow> d;
+    StaticDetectorConfig<double> c;
+    c.clip_low = -0.8;
+    c.clip_high = 0.8;
+    ASSERT_TRUE(d.configure(c).ok());
+    const auto segs = run(r, d);
+    ASSERT_EQ(segs.size(), r.poses.size());
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      // Within two windows: a floor first learned from motion (the pinned
+      // axis' first noisy window) comes down in steps, as at a recording's start.
+      EXPECT_NEAR(segs[i].t_begin, r.poses[i].begin, 2 * kWindow / kRate);
+      EXPECT_NEAR(segs[i].t_end, r.poses[i].end, kWindow / kRate);
+      if (r.poses[i].g.cwiseAbs().maxCoeff() > 0.81) ++pinned_poses;
+    }
+  }
+  EXPECT_GE(pinned_poses, 20);  // of 100
+}
+
 TEST(StaticDetector, GlitchesDoNotSplitPoses) {
   const Recording r =
       make_recording({3.0, 4.0, 2.5, 3.5}, {1.5, 1.5, 2.0}, 21, /*glitch_rate=*/0.003);
@@ -229,6 +257,12 @@ TEST(StaticDetector, RefusesBadInputAndBadConfig) {
   EXPECT_EQ(d.configure(c).code(), StatusCode::kInvalidArgument);
   c = StaticDetectorConfig<float>();
   c.floor_quantile = 1.0f;
+  EXPECT_EQ(d.configure(c).code(), StatusCode::kInvalidArgument);
+  c = StaticDetectorConfig<float>();
+  c.clip_low = 2.0f;
+  c.clip_high = 2.0f;
+  EXPECT_EQ(d.configure(c).code(), StatusCode::kInvalidArgument);
+  c.clip_high = std::nanf("");
   EXPECT_EQ(d.configure(c).code(), StatusCode::kInvalidArgument);
   EXPECT_TRUE(d.configure(StaticDetectorConfig<float>()).ok());
 }

@@ -122,8 +122,8 @@ constexpr double kNoise = 1e-4;
 /// it and the target's driver on the bus; the device rests with `up` up.
 struct Rig {
   explicit Rig(const Target& t, const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ(),
-               double noise = kNoise, double temp_c = 25.0)
-      : device(quiet_sensor(noise), still_motion(4000.0, temp_c), 2024),
+               double noise = kNoise, double temp_c = 25.0, double gain = 1.0)
+      : device(sensor(noise, gain), still_motion(4000.0, temp_c), 2024),
         sim(accelcal::simulation::make_sim_chip(t.chip, t.bus, clock, device)),
         bus(require(sim)),
         any(t.chip, bus, clock),
@@ -140,6 +140,12 @@ struct Rig {
     return accelcal::test::wait_data_ready(drv, clock, period() / 8, 100);
   }
   void set_faults(const ChipFaults& f) { sim->set_faults(f); }
+  /// A quiet sensor whose readings are `gain` times the truth.
+  static accelcal::simulation::SensorModel sensor(double noise, double gain) {
+    accelcal::simulation::SensorModel s = quiet_sensor(noise);
+    s.M *= gain;
+    return s;
+  }
 
   VirtualClock clock;
   HandDevice device;
@@ -196,6 +202,8 @@ TEST_P(Conformance, CallsBeforeConfigureAreFailedPrecondition) {
   EXPECT_EQ(rig.drv.verify_configuration().code(), StatusCode::kFailedPrecondition);
   EXPECT_EQ(rig.drv.g_per_count(), 0.0);
   EXPECT_EQ(rig.drv.rate_hz(), 0.0F);
+  EXPECT_EQ(rig.drv.output_limits().lowest, 0);
+  EXPECT_EQ(rig.drv.output_limits().highest, 0);
   EXPECT_GT(rig.drv.fifo_capacity(), 0U) << "known without configure()";
 }
 
@@ -225,6 +233,77 @@ TEST_P(Conformance, EveryRangeReadsTheTruthInEveryOrientation) {
       }
     }
   }
+}
+
+// An acceleration beyond the range reads at the output limits, and a reading
+// within the range is not taken for saturated: what capture, guide and
+// calibrate rely on to reject pinned poses (issue #11).
+TEST_P(Conformance, OutputLimitsAreWhereReadingsPin) {
+  for (std::uint8_t range : {2, 4, 8, 16}) {
+    for (const Eigen::Vector3d& up : accelcal::simulation::six_faces()) {
+      SCOPED_TRACE(::testing::Message() << "±" << int{range} << " g, up = " << up.transpose());
+      // 1.5 times the range along `up`.
+      Rig rig(GetParam(), up, kNoise, 25.0, 1.5 * range);
+      ASSERT_OK(rig.drv.configure(accel_config(range, 100.0F)));
+      const accelcal::OutputLimits lim = rig.drv.output_limits();
+      const double gpc = rig.drv.g_per_count();
+      // The data sheet's full scale, to a count, within the converter.
+      EXPECT_NEAR(lim.highest * gpc, range, gpc + 1e-9);
+      EXPECT_NEAR(lim.lowest * gpc, -range, gpc + 1e-9);
+      ASSERT_TRUE(rig.wait_fresh());
+      RawSample s;
+      ASSERT_OK(rig.drv.read(&s));
+      const std::int16_t c[3] = {s.x, s.y, s.z};
+      for (int a = 0; a < 3; ++a) {
+        if (up[a] > 0.5) {
+          EXPECT_TRUE(lim.saturated(c[a])) << c[a] << " of " << lim.highest;
+          EXPECT_GE(c[a], lim.highest);
+        } else if (up[a] < -0.5) {
+          EXPECT_TRUE(lim.saturated(c[a])) << c[a] << " of " << lim.lowest;
+          EXPECT_LE(c[a], lim.lowest);
+        } else {
+          EXPECT_FALSE(lim.saturated(c[a])) << c[a];
+        }
+      }
+    }
+    // Just inside the range on every axis: nothing saturated.
+    Rig rig(GetParam(), Eigen::Vector3d(1.0, -1.0, 1.0).normalized(), kNoise, 25.0,
+            0.97 * range * std::sqrt(3.0));
+    ASSERT_OK(rig.drv.configure(accel_config(range, 100.0F)));
+    ASSERT_TRUE(rig.wait_fresh());
+    RawSample s;
+    ASSERT_OK(rig.drv.read(&s));
+    const accelcal::OutputLimits lim = rig.drv.output_limits();
+    EXPECT_FALSE(lim.saturated(s.x) || lim.saturated(s.y) || lim.saturated(s.z))
+        << s.x << " " << s.y << " " << s.z << " of " << lim.lowest << ".." << lim.highest;
+  }
+}
+
+TEST(OutputLimits, FromBitsAndFullScale) {
+  using accelcal::output_limits_of;
+  // ADXL345 full resolution (256 LSB/g): 10 bits at ±2 g, 13 at ±16 g.
+  EXPECT_EQ(output_limits_of(10, 512).lowest, -512);
+  EXPECT_EQ(output_limits_of(10, 512).highest, 511);
+  EXPECT_EQ(output_limits_of(13, 4096).highest, 4095);
+  // LIS3DH high resolution: the range, not the 12 bits, at 1 and 12 mg/digit.
+  EXPECT_EQ(output_limits_of(12, 2000).highest, 2000);
+  EXPECT_EQ(output_limits_of(12, 2000).lowest, -2000);
+  EXPECT_EQ(output_limits_of(12, 1333).highest, 1333);
+  // The table behind that: range / sensitivity, rounded down.
+  for (std::size_t fs = 0; fs < accelcal::lis3dh_reg::kRangeCount; ++fs) {
+    EXPECT_EQ(accelcal::lis3dh_reg::kHrFullScaleCounts[fs],
+              static_cast<int>(std::floor(accelcal::lis3dh_reg::kRangesG[fs] /
+                                              (accelcal::lis3dh_reg::kHrSensitivityMg[fs] * 1e-3) +
+                                          1e-6)));
+  }
+  // MPU-6050: 16 bits, filled by every range; a larger full scale clips at the codes.
+  EXPECT_EQ(output_limits_of(16, 32768).lowest, -32768);
+  EXPECT_EQ(output_limits_of(16, 32768).highest, 32767);
+  EXPECT_EQ(output_limits_of(10, 100000).highest, 511);
+  // Nothing to say without a full scale or with absurd bits.
+  EXPECT_FALSE(output_limits_of(16, 0).saturated(32767));
+  EXPECT_FALSE(output_limits_of(17, 2).saturated(1));
+  static_assert(output_limits_of(10, 512).highest == 511, "usable in constexpr");
 }
 
 // --- Rates -----------------------------------------------------------------------

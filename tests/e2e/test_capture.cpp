@@ -118,6 +118,42 @@ TEST_F(Capture, FaultsStopWithExit4AndKeepAValidPartial) {
   EXPECT_NE(reset.err.find("lost its configuration"), std::string::npos) << reset.err;
 }
 
+// The recording says where the chip's readings pin, and calibrate leaves
+// out the poses that reached it: here the x axis sticks at its full scale
+// from 100 s on (stiction), and the poses before still calibrate to the
+// truth; told to ignore the full scale, calibrate uses them all.
+TEST_F(Capture, PosesAtTheFullScaleAreNotCalibrated) {
+  for (const char* chip : {"adxl345", "mpu6050", "lis3dh"}) {
+    SCOPED_TRACE(chip);
+    const Outcome c = run(std::string("capture --device sim:") + chip +
+                          " --rate 100 --seconds 130 --out rec.csv --truth truth.json "
+                          "--sim-faults stuck:100");
+    ASSERT_EQ(c.code, 0) << c.err;
+    const auto rec = accelcal::io::read_recording(path("rec.csv").string());
+    ASSERT_TRUE(rec.full_scale.has_value());
+    EXPECT_NEAR(rec.full_scale->high, 2.0, 0.005);
+    EXPECT_NEAR(rec.full_scale->low, -2.0, 0.005);
+    EXPECT_EQ(rec.ax.back(), rec.full_scale->high);
+    EXPECT_LT(rec.ax[5000], rec.full_scale->high);
+    const Outcome cal = run("calibrate --input rec.csv --out cal.json --truth truth.json --json");
+    ASSERT_EQ(cal.code, 0) << cal.err;
+    EXPECT_NE(cal.err.find("ax at its full scale (+"), std::string::npos) << cal.err;
+    EXPECT_NE(cal.err.find("a larger range would measure it"), std::string::npos) << cal.err;
+    EXPECT_NE(cal.err.find("poses read at the full scale ("), std::string::npos) << cal.err;
+    const auto j = nlohmann::json::parse(cal.out);
+    EXPECT_LT(j["max_error_over_sigma"].get<double>(), 4.0) << cal.out;
+    const auto file = nlohmann::json::parse(slurp(path("cal.json")));
+    for (const auto& p : file["pose_list"]) EXPECT_LT(p["t_end"].get<double>(), 100.0) << p;
+    EXPECT_EQ(file["full_scale"][1].get<double>(), rec.full_scale->high);
+    const Outcome blind = run("calibrate --input rec.csv --out all.json --full-scale none --json");
+    EXPECT_EQ(blind.err.find("full scale"), std::string::npos) << blind.err;
+    if (blind.code == 0) {
+      const auto all = nlohmann::json::parse(slurp(path("all.json")));
+      EXPECT_GT(all["pose_list"].size(), file["pose_list"].size());
+    }
+  }
+}
+
 // Nothing arrived: no output at all, and the message says why.
 TEST_F(Capture, FailureBeforeTheFirstSampleLeavesNothing) {
   Outcome r =

@@ -571,6 +571,62 @@ TEST_F(Cli, UndeterminedIsExit3AndWritesNothing) {
   EXPECT_FALSE(fs::exists(path("new.json")));
 }
 
+// The study's 1-axis sensor reads X = 1.00607·cos α − 0.07524: with the
+// output pinned at ±1, the poses beyond α ≈ 157° read −1 instead of down to
+// −1.081. simulate says where its readings pin; calibrate leaves those poses
+// out and still recovers the truth, and would not without that.
+TEST_F(Cli, PosesAtTheFullScaleAreLeftOut) {
+  ASSERT_EQ(run("simulate --preset study-1axis --mode fixture --seed 5 --full-scale 1 --out "
+                "rec.csv")
+                .code,
+            0);
+  EXPECT_NE(slurp(path("rec.csv")).find("\n# full-scale: -1 1\n"), std::string::npos);
+  Outcome r = run("calibrate --input rec.csv --out cal.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("ax at its full scale (-1 in "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("poses read at the full scale (-1 .. 1) and were not used"),
+            std::string::npos)
+      << r.err;
+  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
+  const auto truth = accelcal::io::read_calibration(path("rec.truth.json").string());
+  EXPECT_LT(cal.poses, truth.poses);
+  EXPECT_GE(cal.poses, 8);
+  EXPECT_LT(std::abs(cal.one.a - truth.one.a), 4.0 * cal.one.a_sigma);
+  EXPECT_LT(std::abs(cal.one.b - truth.one.b), 4.0 * cal.one.b_sigma);
+  // apply calibrates every row, and says how many were pinned.
+  r = run("apply --cal cal.json --input rec.csv --out out.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find(" rows read at the recording's full scale (-1 .. 1): what they calibrate "
+                       "to is a bound"),
+            std::string::npos)
+      << r.err;
+
+  // Ignoring the full scale, the pinned poses are used as measured.
+  r = run("calibrate --input rec.csv --out blind.json --full-scale none");
+  EXPECT_EQ(r.err.find("full scale"), std::string::npos) << r.err;
+  if (r.code == 0) {
+    const auto blind = nlohmann::json::parse(slurp(path("blind.json")));
+    EXPECT_GT(blind["pose_list"].size(), static_cast<std::size_t>(cal.poses));
+  }
+
+  // --full-scale given: it replaces the recording's; every pose pinned is
+  // too few poses (exit 3), and nonsense is exit 2.
+  ASSERT_EQ(run("simulate --preset mems-3axis --mode free --seed 3 --out free.csv").code, 0);
+  r = run("calibrate --input free.csv --out free.json --full-scale 0.05");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("poses read at the full scale (-0.05 .. 0.05)"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("free.json")));
+  r = run("calibrate --input free.csv --out free.json --full-scale=-0.9:1.5");
+  EXPECT_NE(r.err.find("(-0.9 .. 1.5)"), std::string::npos) << r.err;
+  for (const char* bad : {"2:1", "abc", "1:", "nan", "0"}) {
+    SCOPED_TRACE(bad);
+    r = run(std::string("calibrate --input free.csv --out bad.json --full-scale ") + bad);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("--full-scale must be"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(path("bad.json")));
+  }
+}
+
 TEST_F(Cli, BadInputIsExit2WithFileAndLine) {
   struct Case {
     const char* text;

@@ -112,6 +112,27 @@ TEST_F(Guide, AFullDiskStopsWithAValidRecord) {
   EXPECT_GT(rec.size(), 100u);
 }
 
+// An axis stuck at its full scale (stiction) from the start: every pose
+// reads it, none is kept, and after three the session stops with exit 3 and
+// says why; the recording says where the readings pin.
+TEST_F(Guide, AnAxisAtItsFullScaleIsNeverUsed) {
+  write("cal.json", "keep me");
+  const Outcome r =
+      run("guide --device sim --sim-faults stuck:0 --yes --out cal.json --record rec.csv");
+  EXPECT_EQ(r.code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("not used: x at its full scale (+1.99609) in "), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("3 poses read at the full scale of +-2 g"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--range"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no calibration written"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("measured (pose"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(path("cal.json")), "keep me");
+  const auto rec = accelcal::io::read_recording(path("rec.csv.partial").string());
+  ASSERT_TRUE(rec.full_scale.has_value());
+  EXPECT_EQ(rec.full_scale->low, -2.0);
+  EXPECT_EQ(rec.full_scale->high, 511.0 / 256.0);  // ADXL345 full resolution, 10 bits
+  EXPECT_EQ(rec.ax.back(), 511.0 / 256.0);
+}
+
 TEST_F(Guide, InterruptWritesNoCalibration) {
   EXPECT_EQ(run_and_interrupt("guide --device sim --realtime --yes --out cal.json", 2500), 130);
   const std::string err = slurp(path("err.txt"));

@@ -180,6 +180,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // detector, the merging and the glitch filter.
   options.fit_transients = (flags & 3U) == 3U;
   if ((flags & 4U) != 0) options.min_still_duration = 0.0;
+  // Readings pinned at ±1 (a chip's full scale) are counted per pose.
+  const bool clip = (flags & 8U) != 0;
+  if (clip) {
+    options.clip_low = -1.0;
+    options.clip_high = 1.0;
+  }
   generate(in, s);
 
   const auto n = static_cast<Eigen::Index>(s.t.size());
@@ -225,6 +231,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FUZZ_CHECK(p.mean.allFinite() && p.noise.allFinite() && p.mean_sigma.allFinite());
     }
     FUZZ_CHECK(!(p.noise.array() < 0.0).any() && !(p.mean_sigma.array() < 0.0).any());
+    // Saturated: the pose's samples at a limit, but for those dropped as glitches.
+    for (Eigen::Index a = 0; a < 3; ++a) {
+      const std::size_t counted = p.saturated[static_cast<std::size_t>(a)];
+      std::size_t at_limit = 0;
+      if (clip && a < k) {
+        for (Eigen::Index i = i0; i <= i1; ++i) at_limit += std::abs(x(i, a)) >= 1.0 ? 1U : 0U;
+      }
+      FUZZ_CHECK(counted <= at_limit && counted + p.glitches >= at_limit);
+    }
     if (p.transient_fitted) {
       FUZZ_CHECK(p.settle_begin <= p.t_begin);
       if (prev != nullptr) FUZZ_CHECK(p.settle_begin >= prev->t_end);

@@ -238,6 +238,47 @@ TEST(io_CsvReader, UnknownColumnsGiveOneWarning) {
   EXPECT_EQ(one.warnings[0], "rec.csv:1: ignoring unknown column 'Ax'");
 }
 
+TEST(io_CsvReader, FullScaleComment) {
+  // What a recorder writes reads back exactly (the shortest round-trip form).
+  const FullScale written{-2.0, 511.0 / 256.0};
+  EXPECT_EQ(full_scale_comment(written), "full-scale: -2 1.99609375");
+  const Recording r =
+      parse("# accelcal capture\n#  " + full_scale_comment(written) + "  \r\nt,ax\n0,1\n");
+  ASSERT_TRUE(r.full_scale.has_value());
+  EXPECT_EQ(r.full_scale->low, -2.0);
+  EXPECT_EQ(r.full_scale->high, 511.0 / 256.0);
+  EXPECT_TRUE(r.warnings.empty());
+  EXPECT_TRUE(r.full_scale->saturated(1.99609375));
+  EXPECT_TRUE(r.full_scale->saturated(-2.5));
+  EXPECT_FALSE(r.full_scale->saturated(1.99));
+  // Tabs and a '+' are numbers as in the data; counts as well as g.
+  EXPECT_EQ(parse("#full-scale:\t-32768\t+32767\nt,ax\n0,1\n").full_scale->high, 32767.0);
+  // Without one, or one after the header (a comment like any other): none.
+  EXPECT_FALSE(parse("# full scale +-2 g\nt,ax\n0,1\n").full_scale.has_value());
+  EXPECT_FALSE(parse("t,ax\n# full-scale: -2 2\n0,1\n").full_scale.has_value());
+  // One that means it but is not understood: a warning naming the line, and
+  // nothing assumed; the recording itself is fine.
+  for (const char* bad : {"# full-scale: 2 -2", "# full-scale: +-2 g", "# full-scale: -2",
+                          "# full-scale: -2 2 g", "# full-scale: nan 2", "# full-scale:"}) {
+    SCOPED_TRACE(bad);
+    const Recording b = parse(std::string("# c\n") + bad + "\nt,ax\n0,1\n");
+    EXPECT_FALSE(b.full_scale.has_value());
+    ASSERT_EQ(b.warnings.size(), 1u);
+    EXPECT_EQ(b.warnings[0].rfind("rec.csv:2: ignoring a full-scale comment", 0), 0u)
+        << b.warnings[0];
+    EXPECT_EQ(b.size(), 1u);
+  }
+  // A second one: the first counts.
+  const Recording two = parse("# full-scale: -2 2\n# full-scale: -4 4\nt,ax\n0,1\n");
+  EXPECT_EQ(two.full_scale->high, 2.0);
+  ASSERT_EQ(two.warnings.size(), 1u);
+  EXPECT_EQ(two.warnings[0], "rec.csv:2: a second full-scale comment; the first one counts");
+  // The streaming reader knows it after the header, before any sample.
+  RecordingReader reader = RecordingReader::from_string("# full-scale: -8 8\nt,ax\n0,1\n", "s");
+  ASSERT_TRUE(reader.full_scale().has_value());
+  EXPECT_EQ(reader.full_scale()->low, -8.0);
+}
+
 TEST(io_CsvReader, HeaderOnlyIsAnEmptyRecording) {
   const Recording r = parse("# c\nt,ax,ay,az\n# nothing yet\n");
   EXPECT_EQ(r.axes(), 3);

@@ -183,13 +183,18 @@ int run_apply(const ApplyOptions& o) {
   // A fitted bias drift is removed at each row's temp_c; rows without one
   // are corrected with the bias at the reference temperature, and counted.
   const std::optional<io::BiasDrift> drift = io::bias_drift(cal);
-  std::size_t clamped = 0, undefined = 0, no_temp = 0;
+  std::size_t clamped = 0, undefined = 0, no_temp = 0, pinned = 0;
+  const std::optional<io::FullScale> full_scale = reader.full_scale();
   io::Sample s;
   double row[8];
   Progress bar("apply");
   std::uint64_t rows = 0;
   while (reader.next(s)) {
     if ((++rows & 0xffff) == 0) bar.update(reader.bytes_consumed(), reader.size_hint());
+    if (full_scale && (full_scale->saturated(s.ax) || (axes == 3 && full_scale->saturated(s.ay)) ||
+                       (axes >= 2 && full_scale->saturated(s.az)))) {
+      ++pinned;
+    }
     if (drift) {
       if (std::isfinite(s.temp_c)) {
         const Eigen::Vector3d r =
@@ -241,6 +246,11 @@ int run_apply(const ApplyOptions& o) {
   if (no_temp > 0)
     std::cerr << "warning: " << no_temp << " rows have no temp_c: the calibration's bias drift "
               << "was not applied to them (bias at " << drift->reference_c << " C used)\n";
+  if (pinned > 0) {
+    std::cerr << "warning: " << pinned << " rows read at the recording's full scale ("
+              << full_scale->low << " .. " << full_scale->high
+              << "): what they calibrate to is a bound, not a measurement\n";
+  }
   if (clamped > 0)
     std::cerr << "warning: " << clamped << " readings beyond +-1 g were clamped (alpha 0 or 180)\n";
   if (undefined > 0)

@@ -9,8 +9,10 @@
 #include <functional>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "accelcal/axis2.hpp"
@@ -45,7 +47,38 @@ struct CalibrateOptions {
   std::string temperature = "auto";
   double target_mg = 0.5;
   std::string residuals;
+  std::string full_scale;
 };
+
+// --full-scale: "G" (±G), "LOW:HIGH", or "none" (ignore the recording's).
+std::optional<io::FullScale> parse_full_scale(const std::string& text) {
+  const std::string help =
+      "--full-scale must be G (readings pin at +-G), LOW:HIGH or none, in the readings' unit, not "
+      "'" +
+      text + "'";
+  auto number = [&](const std::string& part) {
+    double v = 0.0;
+    const char* b = part.data();
+    const char* e = b + part.size();
+    if (b < e && *b == '+') ++b;
+    const auto r = std::from_chars(b, e, v);
+    if (b == e || r.ec != std::errc() || r.ptr != e || !std::isfinite(v))
+      throw ToolError(kExitBadInput, help);
+    return v;
+  };
+  if (text == "none") return std::nullopt;
+  io::FullScale fs;
+  const std::size_t colon = text.find(':');
+  if (colon == std::string::npos) {
+    fs.high = number(text);
+    fs.low = -fs.high;
+  } else {
+    fs.low = number(text.substr(0, colon));
+    fs.high = number(text.substr(colon + 1));
+  }
+  if (!(fs.low < fs.high)) throw ToolError(kExitBadInput, help);
+  return fs;
+}
 
 // One line of the summary: a parameter, its 1σ and, when known, the truth.
 struct Row {
@@ -431,7 +464,10 @@ int run_calibrate(const CalibrateOptions& o) {
   if (o.temperature != "auto" && o.temperature != "on" && o.temperature != "off")
     throw ToolError(kExitBadInput,
                     "--temperature must be auto, on or off, not '" + o.temperature + "'");
-  const io::Recording rec = read_input_recording(o.input, "calibrate");
+  const std::optional<io::FullScale> full_scale =
+      o.full_scale.empty() ? std::nullopt : parse_full_scale(o.full_scale);
+  io::Recording rec = read_input_recording(o.input, "calibrate");
+  if (!o.full_scale.empty()) rec.full_scale = full_scale;
 
   const bool fixture =
       rec.has(io::Column::kAngleDeg) || rec.has(io::Column::kPhiDeg) || rec.has(io::Column::kRefX);
@@ -499,6 +535,7 @@ int run_calibrate(const CalibrateOptions& o) {
     pose_list.push_back(j);
   }
   cal.extra["source"] = rec.source;
+  if (rec.full_scale) cal.extra["full_scale"] = {rec.full_scale->low, rec.full_scale->high};
   for (auto it = out.extra.begin(); it != out.extra.end(); ++it) cal.extra[it.key()] = it.value();
   cal.extra["pose_list"] = pose_list;
   if (!out.suggested.empty()) {
@@ -641,6 +678,9 @@ Subcommand register_calibrate(CLI::App& parent) {
                   "the 1 sigma aimed at (mg of bias, 1e-3 of scale, mrad of angle), for the "
                   "estimate of how many more poses are needed")
       ->capture_default_str();
+  app->add_option("--full-scale", o->full_scale,
+                  "where the readings pin (G for +-G, LOW:HIGH, or none), in their unit; poses "
+                  "at it are not used. Default: the recording's '# full-scale:' comment");
   app->add_option("--residuals", o->residuals,
                   "also write the per-sample residuals (reading - model, in g) of every sample "
                   "of the used poses, glitches included, to this CSV");

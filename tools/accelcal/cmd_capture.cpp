@@ -73,7 +73,8 @@ int run_capture(const CaptureOptions& o) {
                                          : io::RecordingLayout::make(3);
   PartialRecording rec(o.out, layout,
                        {"accelcal capture --device " + o.dev.device, device->describe(),
-                        sampler.describe(), std::string("unit: ") + (o.raw ? "counts" : "g")},
+                        sampler.describe(), std::string("unit: ") + (o.raw ? "counts" : "g"),
+                        io::full_scale_comment(sampler.full_scale())},
                        rate);
 
   InterruptGuard interrupts;

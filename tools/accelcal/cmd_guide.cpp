@@ -107,6 +107,8 @@ int run_guide(const GuideOptions& o) {
   so.target_bias = o.target_bias_mg * 1e-3;
   so.target_scale = o.target_scale;
   so.max_poses = o.max_poses;
+  so.clip_low = sampler.full_scale().low;
+  so.clip_high = sampler.full_scale().high;
   calibration::GuidedSession session(so);
 
   std::optional<PartialRecording> record;
@@ -115,7 +117,8 @@ int run_guide(const GuideOptions& o) {
                    sampler.has_thermometer() ? io::RecordingLayout::make(3, {io::Column::kTempC})
                                              : io::RecordingLayout::make(3),
                    std::vector<std::string>{"accelcal guide --device " + dev.device,
-                                            device->describe(), sampler.describe(), "unit: g"},
+                                            device->describe(), sampler.describe(), "unit: g",
+                                            io::full_scale_comment(sampler.full_scale())},
                    sampler.rate_hz());
   }
   // What a stop keeps: never a calibration; the recording up to then.
@@ -145,6 +148,7 @@ int run_guide(const GuideOptions& o) {
   const bool live = Progress::stderr_is_terminal();
   int asked = 0;
   int rejected = 0;
+  int saturated = 0;
   auto ask = [&]() {
     const calibration::OrientationCandidate& next = session.next_orientation();
     std::cout << "\n" << placement_instruction(++asked, next) << std::flush;
@@ -183,6 +187,7 @@ int run_guide(const GuideOptions& o) {
       case K::kNone:
       case K::kMoving: break;
       case K::kAccepted:
+        saturated = 0;
         std::cout << "  measured (pose " << session.poses().size() << ", "
                   << session.pose_names().back() << ")"
                   << (session.result() ? "; " + sigma_summary(*session.result()) : "") << "\n";
@@ -191,6 +196,21 @@ int run_guide(const GuideOptions& o) {
       case K::kTooClose:
         ++rejected;
         std::cout << "  not used: " << e.message << "; that adds little. Turn it as shown:\n";
+        ask();
+        break;
+      case K::kSaturated:
+        ++rejected;
+        // Three in a row from different orientations are no accident: the
+        // range is too small for this sensor, or an axis is stuck.
+        if (++saturated >= 3) {
+          return stop(kExitUndetermined,
+                      std::to_string(saturated) + " poses read at the full scale of +-" +
+                          std::to_string(dev.range) + " g (last: " + e.message +
+                          "): a pinned reading only bounds the acceleration. Use a larger "
+                          "--range, or the sensor is damaged (a proof mass stuck at its stop)");
+        }
+        std::cout << "  not used: " << e.message
+                  << ": a pinned reading only bounds the acceleration. Turn it as shown:\n";
         ask();
         break;
       case K::kMoved:

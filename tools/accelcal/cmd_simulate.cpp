@@ -133,7 +133,8 @@ int run_simulate(const SimulateOptions& o) {
       "accelcal simulate --preset " + o.preset + " --mode " + o.mode + " --seed " +
           std::to_string(o.seed),
       preset->description,
-      "pose = -1 marks samples taken while the device was carried between poses"};
+      "pose = -1 marks samples taken while the device was carried between poses",
+      io::full_scale_comment({-sensor.clip_limit(), sensor.clip_limit()})};
   if (o.out != "-") comments.push_back("true parameters: " + truth_path);
 
   io::AtomicOutput out(o.out);

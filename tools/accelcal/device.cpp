@@ -344,11 +344,14 @@ std::optional<simulation::ChipFaults> parse_sim_faults(const std::string& text,
       f.reset_at_s = *t;
     } else if (kind == "drdy-dead" && t) {
       f.drdy_dead_at_s = *t;
+    } else if (kind == "stuck" && t) {
+      f.stuck_at_s = *t;
     } else if (kind == "identity" && n && *n <= 0xFF) {
       f.wrong_identity = static_cast<int>(*n);
     } else {
       *error = "'" + item +
-               "': expected nack:N, nack-burst:N, hang:T, reset:T, drdy-dead:T or identity:V";
+               "': expected nack:N, nack-burst:N, hang:T, reset:T, drdy-dead:T, stuck:T or "
+               "identity:V";
       return std::nullopt;
     }
   }
@@ -410,9 +413,11 @@ void add_device_options(CLI::App* app, DeviceOptions& o) {
   app->add_option("--seed", o.seed, "sim: random seed (the same seed, the same session)")
       ->capture_default_str();
   app->add_flag("--realtime", o.realtime, "sim: pace the virtual clock like hardware");
-  app->add_option("--sim-faults", o.sim_faults,
-                  "sim: inject faults, e.g. nack:500, nack-burst:N, hang:2.5, reset:3, "
-                  "drdy-dead:1, identity:0x00 (N bus transactions, times in s)");
+  app->add_option(
+      "--sim-faults", o.sim_faults,
+      "sim: inject faults, e.g. nack:500, nack-burst:N, hang:2.5, reset:3, "
+      "drdy-dead:1, stuck:2 (x pinned at full scale), identity:0x00 (N bus transactions, "
+      "times in s)");
 }
 
 std::unique_ptr<Device> open_device(const DeviceOptions& o, double rate_hz, bool walk,

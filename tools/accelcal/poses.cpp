@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "accelcal/calibration/segmentation.hpp"
 
@@ -53,6 +55,29 @@ std::string at(const io::Recording& rec, std::size_t row) {
   return "at t = " + std::to_string(rec.t[row]) + " s";
 }
 
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// "ax at its full scale (+1.99609 in 412 of 412 samples)", for each axis
+// with saturated samples; empty when none.
+std::string pinned_axes(const io::Recording& rec, const calibration::RecordedPose& r) {
+  static const char* const kNames[3][3] = {{"ax", "", ""}, {"ax", "az", ""}, {"ax", "ay", "az"}};
+  std::string out;
+  for (int a = 0; a < rec.axes(); ++a) {
+    const std::size_t n = r.saturated[static_cast<std::size_t>(a)];
+    if (n == 0) continue;
+    const bool high = r.mean[a] > 0.0;
+    if (!out.empty()) out += ", ";
+    out += std::string(kNames[rec.axes() - 1][a]) + " at its full scale (" +
+           (high ? "+" + number(rec.full_scale->high) : number(rec.full_scale->low)) + " in " +
+           std::to_string(n) + " of " + std::to_string(r.samples) + " samples)";
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::string>& warnings) {
@@ -86,6 +111,7 @@ std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::
   const bool one_pose_per_span = labelled || !known_cols.empty();
 
   std::vector<PoseEstimate> poses;
+  std::size_t saturated_poses = 0;
   for (const Span& span : spans) {
     if (span.last - span.first + 1 < 10) {
       // Short runs between fixture positions are the fixture moving.
@@ -96,7 +122,13 @@ std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::
     }
     const Eigen::Map<const Eigen::VectorXd> t(
         rec.t.data() + span.first, static_cast<Eigen::Index>(span.last - span.first + 1));
-    const auto found = calibration::segment_recording(t, readings(rec, span.first, span.last));
+    calibration::SegmentationOptions options;
+    if (rec.full_scale) {
+      options.clip_low = rec.full_scale->low;
+      options.clip_high = rec.full_scale->high;
+    }
+    const auto found =
+        calibration::segment_recording(t, readings(rec, span.first, span.last), options);
     if (!found.ok()) {
       warnings.push_back("samples " + at(rec, span.first) + ": " + found.status().message());
       continue;
@@ -119,6 +151,14 @@ std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::
     for (const calibration::RecordedPose& r : list) {
       PoseEstimate p;
       p.label = labelled ? span.label : static_cast<int>(poses.size());
+      if (const std::string pin = pinned_axes(rec, r); !pin.empty()) {
+        ++saturated_poses;
+        warnings.push_back("pose " + std::to_string(p.label) + " " + at(rec, span.first + r.first) +
+                           ": " + pin +
+                           ": a pinned reading only bounds the acceleration, so the pose is not "
+                           "used (a larger range would measure it)");
+        continue;
+      }
 
       p.first = span.first + r.first;
       p.last = span.first + r.last;
@@ -153,6 +193,12 @@ std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::
       }
       poses.push_back(p);
     }
+  }
+  if (saturated_poses > 0) {
+    warnings.push_back(std::to_string(saturated_poses) + " of " +
+                       std::to_string(saturated_poses + poses.size()) +
+                       " poses read at the full scale (" + number(rec.full_scale->low) + " .. " +
+                       number(rec.full_scale->high) + ") and were not used");
   }
   return poses;
 }

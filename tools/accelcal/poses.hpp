@@ -36,7 +36,8 @@ struct PoseEstimate {
 /// recording, or, when it has a pose column, within each labelled run
 /// (labels < 0 are motion), taking the run's longest still stretch. Problems that do not stop the
 /// calibration (a pose too short, a fixture value that changes inside a
-/// pose) are appended to `warnings`.
+/// pose, a pose read at the recording's full scale, which is left out) are
+/// appended to `warnings`.
 std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::string>& warnings);
 
 }  // namespace accelcal::tool

@@ -68,6 +68,11 @@ Sampler::Sampler(Device& device, ReadMode mode, int range_g, double rate_hz, boo
   fifo_.resize(std::max<std::size_t>(chip_.fifo_capacity(), 1));
 }
 
+io::FullScale Sampler::full_scale() const {
+  const OutputLimits lim = chip_.output_limits();
+  return {lim.lowest * scale_, lim.highest * scale_};
+}
+
 std::string Sampler::describe() const {
   std::ostringstream s;
   s << to_string(chip_.chip()) << ", +-" << int(chip_.range_g()) << " g, " << rate_ << " Hz, "

@@ -57,6 +57,9 @@ class Sampler {
   double rate_hz() const { return rate_; }
   double g_per_count() const { return device_.driver().g_per_count(); }
   bool has_thermometer() const { return thermometer_; }
+  /// Where readings pin, in the unit they come in (g, or counts with `raw`):
+  /// the chip's output limits at the configured range.
+  io::FullScale full_scale() const;
   ReadMode mode() const { return mode_; }
   std::uint64_t samples() const { return n_; }
   /// One line for the recording's comments: chip, range, rate, mode, unit.

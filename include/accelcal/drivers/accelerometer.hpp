@@ -61,6 +61,37 @@ struct RawSample {
   std::int16_t z = 0;
 };
 
+/// Where a configured chip's output pins: the data sheet's full scale
+/// (±range_g) in counts, within what the converter's bits can hold. A count
+/// at or beyond a limit is saturated: the acceleration may be larger, so the
+/// reading says only "at least this much" (the issue #11 rule: such poses
+/// are not used).
+struct OutputLimits {
+  std::int16_t lowest = 0;
+  std::int16_t highest = 0;
+  /// True for a count at or beyond either limit (always false while both
+  /// are 0, before configure()).
+  constexpr bool saturated(std::int16_t count) const noexcept {
+    return (lowest != 0 || highest != 0) && (count <= lowest || count >= highest);
+  }
+};
+
+/// The limits of a `bits`-bit two's-complement output whose full scale
+/// (±range_g) is `full_scale_counts`: the smaller of that and the
+/// converter's codes. ADXL345 full resolution at ±2 g: 512 counts in 10 bits
+/// give −512..511; LIS3DH high resolution at ±2 g, 1 mg/digit: −2000..2000
+/// of the 12 bits' −2048..2047. Integers only: a Cortex-M4F has no double
+/// unit, and this must not pull in a software one.
+constexpr OutputLimits output_limits_of(unsigned bits, std::int32_t full_scale_counts) noexcept {
+  if (bits < 2 || bits > 16 || full_scale_counts <= 0) return {};
+  const std::int32_t code_max = (std::int32_t{1} << (bits - 1U)) - 1;
+  const std::int32_t scale = full_scale_counts < code_max + 1 ? full_scale_counts : code_max + 1;
+  OutputLimits out;
+  out.highest = static_cast<std::int16_t>(scale < code_max ? scale : code_max);
+  out.lowest = static_cast<std::int16_t>(-scale);
+  return out;
+}
+
 /// What configure() sets.
 struct AccelConfig {
   /// Full scale ±range_g: 2, 4, 8 or 16 on every chip of accelcal.
@@ -135,6 +166,8 @@ class Accelerometer {
   /// The rate the chip runs at (0 before configure()).
   virtual float rate_hz() const noexcept = 0;
   virtual std::uint8_t range_g() const noexcept = 0;
+  /// Where the configured output pins (both 0 before configure()).
+  virtual OutputLimits output_limits() const noexcept = 0;
   /// The FIFO's depth in samples (for sizing read_fifo() buffers).
   virtual std::size_t fifo_capacity() const noexcept = 0;
 

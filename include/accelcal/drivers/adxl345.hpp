@@ -331,6 +331,12 @@ class Adxl345 final : public Accelerometer {
     return configured_ ? adxl345_reg::kRateHz[rate_code_] : 0.0F;
   }
   std::uint8_t range_g() const noexcept override { return configured_ ? config_.range_g : 0; }
+  /// Full resolution: 10 bits at ±2 g, one more per range step (Table 1).
+  OutputLimits output_limits() const noexcept override {
+    if (!configured_) return {};
+    const auto range_bits = static_cast<unsigned>(range_bits_of(config_.range_g));
+    return output_limits_of(10U + range_bits, std::int32_t{config_.range_g} * 256);
+  }
   std::size_t fifo_capacity() const noexcept override { return adxl345_reg::kFifoDepth; }
 
   /// The BW_RATE rate code `rate_hz` maps to (nearest by ratio), or −1 when

@@ -150,6 +150,9 @@ inline constexpr std::uint8_t kRangesG[] = {2, 4, 8, 16};
 inline constexpr std::size_t kRangeCount = sizeof(kRangesG) / sizeof(kRangesG[0]);
 /// Sensitivity in mg/digit in high-resolution mode, per FS (DS Table 4, So).
 inline constexpr double kHrSensitivityMg[] = {1.0, 2.0, 4.0, 12.0};
+/// The full scale in high-resolution counts, per FS: 2 g / 1 mg ... 16 g /
+/// 12 mg, rounded down (1333 of the 12 bits' 2047 at ±16 g).
+inline constexpr std::int32_t kHrFullScaleCounts[] = {2000, 2000, 2000, 1333};
 /// In normal (10-bit) mode (DS Table 4 and 3.2.1).
 inline constexpr double kNormalSensitivityMg[] = {4.0, 8.0, 16.0, 48.0};
 /// In low-power (8-bit) mode (DS 3.2.1).
@@ -388,6 +391,13 @@ class Lis3dh final : public Accelerometer {
   double g_per_count() const noexcept override { return configured_ ? g_per_count_ : 0.0; }
   float rate_hz() const noexcept override { return configured_ ? rate_hz_ : 0.0F; }
   std::uint8_t range_g() const noexcept override { return configured_ ? range_g_ : 0; }
+  /// High resolution: 12 bits; at ±16 g its 12 mg/digit reach 1333 counts.
+  OutputLimits output_limits() const noexcept override {
+    if (!configured_) return {};
+    std::size_t fs = 0;
+    while (fs + 1 < lis3dh_reg::kRangeCount && lis3dh_reg::kRangesG[fs] != range_g_) ++fs;
+    return output_limits_of(16U - lis3dh_reg::kHrShift, lis3dh_reg::kHrFullScaleCounts[fs]);
+  }
   std::size_t fifo_capacity() const noexcept override { return lis3dh_reg::kFifoDepth; }
 
   /// The first byte for a read of `n` bytes at `reg` on `kind`

@@ -419,6 +419,12 @@ class Mpu6050 final : public Accelerometer {
   std::uint8_t range_g() const noexcept override {
     return configured_ ? mpu6050_reg::kRangesG[afs_sel_] : std::uint8_t{0};
   }
+  /// 16-bit outputs; every range's sensitivity fills them (register map 4.17).
+  OutputLimits output_limits() const noexcept override {
+    if (!configured_) return {};
+    return output_limits_of(
+        16U, std::int32_t{mpu6050_reg::kRangesG[afs_sel_]} * mpu6050_reg::kCountsPerG[afs_sel_]);
+  }
   std::size_t fifo_capacity() const noexcept override { return mpu6050_reg::kFifoCapacitySamples; }
 
   /// The SMPLRT_DIV and DLPF_CFG configure() chose (0 before configure()).

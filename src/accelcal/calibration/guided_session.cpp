@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 
@@ -31,6 +32,8 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 GuidedSession::GuidedSession(const GuidedSessionOptions& options) : options_(options) {
   pose_sigma_ = options.pose_sigma > 0.0 ? options.pose_sigma : options.target_bias / 2.0;
   seg_.min_still_duration = options.min_still_s;
+  seg_.clip_low = options.clip_low;
+  seg_.clip_high = options.clip_high;
   choose_next();
 }
 
@@ -187,6 +190,34 @@ SessionEvent GuidedSession::try_accept(double now, double limit) {
     if (k == p.first) break;
   }
   if (used == 0) return {};
+  // A pinned axis reads the full scale whatever the acceleration beyond it:
+  // the pose cannot be measured, and waiting would not change that. Glitches
+  // (a bad bus read may hold any code, the full scale too) do not count.
+  {
+    std::size_t pinned[3] = {0, 0, 0};
+    for (std::size_t i = from; i < t_.size(); ++i) {
+      if ((x_[i] - m).cwiseAbs().maxCoeff() > limit) continue;
+      for (int a = 0; a < 3; ++a) {
+        if (x_[i][a] <= options_.clip_low || x_[i][a] >= options_.clip_high) ++pinned[a];
+      }
+    }
+    std::string which;
+    for (int a = 0; a < 3; ++a) {
+      if (pinned[a] == 0) continue;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%s%c at its full scale (%+.6g) in %zu of %zu samples",
+                    which.empty() ? "" : ", ", "xyz"[a],
+                    m[a] > 0.0 ? options_.clip_high : options_.clip_low, pinned[a], used);
+      which += buf;
+    }
+    if (!which.empty()) {
+      state_ = State::kWaitMove;
+      rest_ = m;
+      move_count_ = 0;
+      wait_start_ = -1.0;
+      return {SessionEvent::Kind::kSaturated, -1, which};
+    }
+  }
   const Eigen::Vector3d dir = m.normalized();
   if (dir.cwiseProduct(s).norm() > pose_sigma_) return {};
 

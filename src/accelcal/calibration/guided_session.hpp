@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -55,6 +56,10 @@ struct GuidedSessionOptions {
   /// How far the reading must leave an accepted pose before the next one is
   /// looked for, in units of gravity (the device is being moved).
   double move_threshold = 0.05;
+  /// Where the readings pin (the chip's full scale, in their unit): a pose
+  /// with a sample at or beyond either is not kept (kSaturated).
+  double clip_low = -std::numeric_limits<double>::infinity();
+  double clip_high = std::numeric_limits<double>::infinity();
 };
 
 /// What one sample led to.
@@ -64,6 +69,7 @@ struct SessionEvent {
     kMoving,           ///< the device left the last pose: the next one is awaited
     kAccepted,         ///< a pose was measured and kept
     kTooClose,         ///< a still pose too close to pose `other`: not kept
+    kSaturated,        ///< a still pose that reads at the full scale: not kept
     kMoved,            ///< the calibrator found pose `other` inconsistent: dropped
     kTargetReached,    ///< done: the calibration meets the target
     kPoseLimit,        ///< done: max_poses reached before the target

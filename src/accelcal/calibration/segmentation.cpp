@@ -29,10 +29,12 @@ std::size_t index_at_or_after(const Eigen::VectorXd& t, double when) {
 
 template <int K>
 Result<std::vector<Interval>> detect(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
-                                     double min_still) {
+                                     const SegmentationOptions& options) {
   StaticDetector<double, K> det;
   StaticDetectorConfig<double> c;
-  c.min_still_duration = min_still;
+  c.min_still_duration = options.min_still_duration;
+  c.clip_low = options.clip_low;
+  c.clip_high = options.clip_high;
   if (const Status s = det.configure(c); !s.ok()) return s;
   std::vector<Interval> out;
   auto take = [&](const StaticSegment<double, K>& s) {
@@ -86,15 +88,19 @@ Result<std::vector<RecordedPose>> segment_recording(
   }
   if (!(options.min_still_duration >= 0.0) || !(options.glitch_k > 0.0) ||
       !(options.max_settle_lookback >= 0.0) || !(options.max_fit_rms_ratio > 1.0) ||
-      !(options.fit_window > 0.0) || !(options.fit_rate_hz > 0.0)) {
+      !(options.fit_window > 0.0) || !(options.fit_rate_hz > 0.0) ||
+      !(options.clip_low < options.clip_high)) {
     return Status(StatusCode::kInvalidArgument, "segment_recording: options out of domain");
   }
   const Eigen::VectorXd t = t_in;
   const Eigen::MatrixXd x = readings;
+  auto pinned = [&](Eigen::Index i, Eigen::Index a) {
+    return x(i, a) <= options.clip_low || x(i, a) >= options.clip_high;
+  };
 
-  Result<std::vector<Interval>> found = k == 1   ? detect<1>(t, x, options.min_still_duration)
-                                        : k == 2 ? detect<2>(t, x, options.min_still_duration)
-                                                 : detect<3>(t, x, options.min_still_duration);
+  Result<std::vector<Interval>> found = k == 1   ? detect<1>(t, x, options)
+                                        : k == 2 ? detect<2>(t, x, options)
+                                                 : detect<3>(t, x, options);
   if (!found) return found.status();
 
   // The detector's window variance of a dying swing depends on its phase
@@ -196,6 +202,9 @@ Result<std::vector<RecordedPose>> segment_recording(
         ++pose.glitches;
         continue;
       }
+      for (Eigen::Index a = 0; a < k; ++a) {
+        if (pinned(i0 + i, a)) ++pose.saturated[static_cast<std::size_t>(a)];
+      }
       const Eigen::VectorXd d = x.row(i0 + i).transpose() - med;
       sum += d;
       sum2 += d.cwiseProduct(d);
@@ -232,11 +241,17 @@ Result<std::vector<RecordedPose>> segment_recording(
         tried = j0;
         std::vector<Eigen::Index> keep;
         keep.reserve(static_cast<std::size_t>(iw - j0 + 1));
+        bool clipped = false;
         for (Eigen::Index i = j0; i <= iw; ++i) {
           const bool glitch = i >= i0 ? bad[static_cast<std::size_t>(i - i0)] != 0
                                       : hampel_glitch(x, i, j0, i1, white, options.glitch_k);
-          if (!glitch) keep.push_back(i);
+          if (glitch) continue;
+          keep.push_back(i);
+          for (Eigen::Index a = 0; a < k; ++a) clipped = clipped || pinned(i, a);
         }
+        // A swing cut off at the full scale is not the model's sinusoid: no
+        // fit (a longer look-back holds the same samples), the plain mean.
+        if (clipped) break;
         // Block means of `per` consecutive kept samples above fit_rate_hz.
         const double span_t = t[iw] - t[j0];
         const double rate = span_t > 0.0 ? static_cast<double>(iw - j0) / span_t : 0.0;

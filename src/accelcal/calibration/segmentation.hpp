@@ -10,7 +10,9 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "accelcal/calibration/transient_fit.hpp"
@@ -41,16 +43,25 @@ struct SegmentationOptions {
   /// (a swing of a few Hz is oversampled at 1 kHz): same information about
   /// the offset, a fraction of the cost.
   double fit_rate_hz = 100.0;
+  /// Where the readings pin (the chip's full scale, in their unit): a value
+  /// at or beyond either is saturated. A pose's saturated still samples are
+  /// counted (RecordedPose::saturated), and no settling swing is fitted over
+  /// saturated samples. Default: nothing saturates.
+  double clip_low = -std::numeric_limits<double>::infinity();
+  double clip_high = std::numeric_limits<double>::infinity();
   TransientFitOptions fit;
 };
 
 struct RecordedPose {
-  double t_begin = 0.0;        ///< first still sample (as detected)
-  double t_end = 0.0;          ///< last still sample
-  std::size_t first = 0;       ///< index of the first still sample
-  std::size_t last = 0;        ///< index of the last still sample
-  std::size_t samples = 0;     ///< samples behind the mean (without glitches)
-  std::size_t glitches = 0;    ///< samples dropped as glitches
+  double t_begin = 0.0;      ///< first still sample (as detected)
+  double t_end = 0.0;        ///< last still sample
+  std::size_t first = 0;     ///< index of the first still sample
+  std::size_t last = 0;      ///< index of the last still sample
+  std::size_t samples = 0;   ///< samples behind the mean (without glitches)
+  std::size_t glitches = 0;  ///< samples dropped as glitches
+  /// Per axis: still samples (glitches aside) at or beyond the clip limits.
+  /// Any at all make the mean a bound, not a value: the caller rejects it.
+  std::array<std::size_t, 3> saturated{};
   Eigen::VectorXd mean;        ///< per axis: X_static
   Eigen::VectorXd noise;       ///< per axis: standard deviation of the still samples
   Eigen::VectorXd mean_sigma;  ///< per axis: 1σ uncertainty of mean
@@ -63,7 +74,7 @@ struct RecordedPose {
 /// one column per axis (1 to 3), times `t` non-decreasing.
 /// Returns kInvalidArgument for mismatched sizes, fewer than 10 samples,
 /// more than 3 or no axes, non-finite values, time going backwards or options
-/// out of domain. An empty list is a valid answer (no pose).
+/// out of domain (clip_low < clip_high is required). An empty list is a valid answer (no pose).
 Result<std::vector<RecordedPose>> segment_recording(
     const Eigen::Ref<const Eigen::VectorXd>& t, const Eigen::Ref<const Eigen::MatrixXd>& readings,
     const SegmentationOptions& options = {});

@@ -113,6 +113,10 @@ const char* column_name(Column c) noexcept {
   return kNames[idx(c)];
 }
 
+std::string full_scale_comment(const FullScale& fs) {
+  return "full-scale: " + shortest(fs.low) + " " + shortest(fs.high);
+}
+
 std::optional<Column> column_from_name(const std::string& name) noexcept {
   for (std::size_t i = 0; i < kColumnCount; ++i) {
     if (name == kNames[i]) return static_cast<Column>(i);
@@ -266,6 +270,7 @@ struct RecordingReader::Impl {
 
   RecordingLayout layout;
   std::vector<std::string> warnings;
+  std::optional<FullScale> full_scale;
   std::vector<std::uint8_t> slots;  // per header field: a Column index or kIgnore
   bool have_prev_t = false;
   double prev_t = 0.0;
@@ -334,7 +339,10 @@ struct RecordingReader::Impl {
         fail("no header: the file holds only comments and blank lines");
       }
       if (line_no == 1 && e - b >= 3 && std::memcmp(b, "\xEF\xBB\xBF", 3) == 0) b += 3;
-      if (b < e && *b == '#') continue;
+      if (b < e && *b == '#') {
+        read_full_scale(b + 1, e);
+        continue;
+      }
       if (is_blank(b, e)) continue;
       break;
     }
@@ -408,6 +416,35 @@ struct RecordingReader::Impl {
                          (layout.unknown_columns.size() > 1 ? "s " : " ") +
                          join_quoted(layout.unknown_columns));
     }
+  }
+
+  // "# full-scale: LOW HIGH": where the readings pin. Any other comment is
+  // free text; one that starts like this but says something else gets a
+  // warning, since its writer meant it and it is not understood.
+  void read_full_scale(const char* b, const char* e) {
+    static constexpr char kKey[] = "full-scale:";
+    constexpr std::size_t kKeyLen = sizeof kKey - 1;
+    trim(b, e);
+    if (static_cast<std::size_t>(e - b) < kKeyLen || std::memcmp(b, kKey, kKeyLen) != 0) return;
+    const std::string where = in.name() + ":" + std::to_string(line_no) + ": ";
+    if (full_scale) {
+      warnings.push_back(where + "a second full-scale comment; the first one counts");
+      return;
+    }
+    const char* p = b + kKeyLen;
+    trim(p, e);
+    const char* gap = p;
+    while (gap < e && *gap != ' ' && *gap != '\t') ++gap;
+    FullScale fs;
+    if (parse_double(p, gap, fs.low) != NumberStatus::kOk ||
+        parse_double(gap, e, fs.high) != NumberStatus::kOk || !(fs.low < fs.high)) {
+      warnings.push_back(where +
+                         "ignoring a full-scale comment that is not '# full-scale: LOW HIGH' "
+                         "with LOW < HIGH in the readings' unit: " +
+                         quote_excerpt(b, static_cast<std::size_t>(e - b)));
+      return;
+    }
+    full_scale = fs;
   }
 
   [[noreturn]] void fail_field_count(const char* b, const char* e) const {
@@ -501,6 +538,9 @@ const RecordingLayout& RecordingReader::layout() const noexcept {
 const std::vector<std::string>& RecordingReader::warnings() const noexcept {
   return impl_->warnings;
 }
+const std::optional<FullScale>& RecordingReader::full_scale() const noexcept {
+  return impl_->full_scale;
+}
 const std::string& RecordingReader::source() const noexcept {
   return impl_->in.name();
 }
@@ -521,6 +561,7 @@ std::size_t RecordingReader::next_chunk(Recording& chunk, std::size_t max_rows) 
   if (chunk.source != source()) chunk.source = source();
   chunk.layout = impl_->layout;
   chunk.warnings = impl_->warnings;
+  chunk.full_scale = impl_->full_scale;
   // Clear every column (not only this layout's): the chunk may be reused.
   for (auto* v : {&chunk.t, &chunk.ax, &chunk.ay, &chunk.az, &chunk.temp_c, &chunk.angle_deg,
                   &chunk.phi_deg, &chunk.ref_x, &chunk.ref_y, &chunk.ref_z}) {
@@ -564,6 +605,7 @@ Recording read_recording(RecordingReader& reader, const ReadProgress& progress) 
     }
   }
   rec.warnings = reader.warnings();
+  rec.full_scale = reader.full_scale();
   return rec;
 }
 

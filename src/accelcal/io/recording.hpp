@@ -14,7 +14,9 @@
 //   - a line holding only spaces/tabs counts as blank;
 //   - the fields of unknown columns are not checked (they may hold text);
 //   - a header with no samples is a valid, empty recording: the command
-//     decides whether that is enough.
+//     decides whether that is enough;
+//   - a comment "# full-scale: LOW HIGH" before the header says where the
+//     readings pin (capture and simulate write it): see FullScale.
 #pragma once
 
 #include <array>
@@ -69,6 +71,22 @@ struct RecordingLayout {
   std::vector<Column> columns() const;
 };
 
+/// Where a recording's readings pin, in their own unit: a reading at or
+/// beyond `low` or `high` is saturated (the chip's output at its full
+/// scale), so it says only "at least this much". From the comment
+/// "# full-scale: LOW HIGH" before the header (two numbers, LOW < HIGH);
+/// a comment that starts so but does not hold them is ignored with a
+/// warning, and so is a second one.
+struct FullScale {
+  double low = 0.0;
+  double high = 0.0;
+  bool saturated(double reading) const noexcept { return reading <= low || reading >= high; }
+};
+
+/// "full-scale: LOW HIGH" (without the '#'), the numbers written to read
+/// back exactly: the comment a recorder writes.
+std::string full_scale_comment(const FullScale& fs);
+
 /// One row. Fields of absent columns are NaN (pose: 0).
 struct Sample {
   static constexpr double kAbsent = std::numeric_limits<double>::quiet_NaN();
@@ -98,6 +116,8 @@ struct Recording {
   std::vector<double> ref_x, ref_y, ref_z;
   /// Warnings for the user (e.g. ignored columns), already "FILE:LINE: ...".
   std::vector<std::string> warnings;
+  /// Where the readings pin, when the recording says so.
+  std::optional<FullScale> full_scale;
 
   std::size_t size() const noexcept { return t.size(); }
   int axes() const noexcept { return layout.axes; }
@@ -127,8 +147,11 @@ class RecordingReader {
   ~RecordingReader();
 
   const RecordingLayout& layout() const noexcept;
-  /// Warnings so far, already "FILE:LINE: ..." (at most one, for unknown columns).
+  /// Warnings so far, already "FILE:LINE: ..." (unknown columns, a
+  /// full-scale comment that is not one).
   const std::vector<std::string>& warnings() const noexcept;
+  /// The recording's "# full-scale:" comment, if it has one.
+  const std::optional<FullScale>& full_scale() const noexcept;
   /// The file as named in messages.
   const std::string& source() const noexcept;
 

@@ -94,7 +94,11 @@ void SimChip::catch_up() noexcept {
   while (next_sample_s_ >= 0.0 && next_sample_s_ <= now) {
     // The device's latest sample at the chip's sample time.
     while (device_.time() <= next_sample_s_) truth_ = device_.next();
-    on_sample(truth_.reading, truth_.temp_c);
+    Eigen::Vector3d reading = truth_.reading;
+    // Stiction: the x proof mass held at its stop reads beyond any range,
+    // which the chip's clipping turns into its full scale.
+    if (faults_.stuck_at_s >= 0.0 && next_sample_s_ >= faults_.stuck_at_s) reading.x() = 1e3;
+    on_sample(reading, truth_.temp_c);
     ++produced_;
     update_pin();
     next_sample_s_ += scheduled_period_s_;

@@ -50,6 +50,10 @@ struct ChipFaults {
   /// From this time on the data-ready pin never rises (a broken wire); the
   /// status register still works. < 0: never.
   double drdy_dead_at_s = -1.0;
+  /// From this time on the x axis reads its positive full scale, as a proof
+  /// mass held at its stop by stiction does; the chip works otherwise.
+  /// < 0: never.
+  double stuck_at_s = -1.0;
 };
 
 class SimChip : public RegisterBus {

@@ -89,9 +89,7 @@ Eigen::Vector3d HandDevice::measure(const Eigen::Vector3d& specific_force_g, dou
       r[i] = sensor_.full_scale * (2.0 * uniform_(rng_) - 1.0);
     }
     // Saturation at the largest code the converter has, then quantisation.
-    const double limit = sensor_.lsb > 0.0
-                             ? std::floor(sensor_.full_scale / sensor_.lsb) * sensor_.lsb
-                             : sensor_.full_scale;
+    const double limit = sensor_.clip_limit();
     r[i] = std::clamp(r[i], -limit, limit);
     if (sensor_.lsb > 0.0) r[i] = std::round(r[i] / sensor_.lsb) * sensor_.lsb;
   }

@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -40,6 +41,10 @@ struct SensorModel {
   double lsb = 0.0;
   /// Readings saturate at ±full_scale output units.
   double full_scale = 16.0;
+  /// Where readings pin: full_scale, down to a whole number of lsb steps.
+  double clip_limit() const noexcept {
+    return lsb > 0.0 ? std::floor(full_scale / lsb) * lsb : full_scale;
+  }
 };
 
 /// How the device is moved and held.
