@@ -19,15 +19,17 @@ void check(std::mt19937_64& rng, double spread) {
   using V = Eigen::Matrix<Scalar, N, 1>;
   std::normal_distribution<double> g(0.0, 1.0);
   // A = Q·diag(λ)·Qᵀ with eigenvalues over `spread` decades (a conditioned
-  // normal matrix), Q from a random matrix's QR.
-  Eigen::Matrix<double, N, N> r;
+  // normal matrix), Q from a random matrix's QR. The references (QR, Eigen's
+  // solver) work on dynamic sizes: one instantiation each instead of one per
+  // fixed size, which made this the slowest file of the build (150 s at -O2).
+  Eigen::MatrixXd r(N, N);
   for (int i = 0; i < N; ++i)
     for (int j = 0; j < N; ++j) r(i, j) = g(rng);
-  const Eigen::Matrix<double, N, N> q =
-      Eigen::HouseholderQR<Eigen::Matrix<double, N, N>>(r).householderQ();
-  Eigen::Matrix<double, N, 1> lam;
+  const Eigen::MatrixXd q = Eigen::HouseholderQR<Eigen::MatrixXd>(r).householderQ();
+  Eigen::VectorXd lam(N);
   for (int i = 0; i < N; ++i) lam(i) = std::pow(10.0, spread * (g(rng) * 0.5));
-  const M a = (q * lam.asDiagonal() * q.transpose()).template cast<Scalar>();
+  const Eigen::MatrixXd ad = q * lam.asDiagonal() * q.transpose();
+  const M a = ad.template cast<Scalar>();
 
   V values;
   M vectors;
@@ -38,7 +40,8 @@ void check(std::mt19937_64& rng, double spread) {
   EXPECT_LE((vectors.transpose() * vectors - M::Identity()).norm(), tol);
   EXPECT_LE((vectors * values.asDiagonal() * vectors.transpose() - a).norm(), tol * norm);
   for (int i = 1; i < N; ++i) EXPECT_LE(values(i - 1), values(i));
-  const Eigen::SelfAdjointEigenSolver<M> ref(a);
+  using MX = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  const Eigen::SelfAdjointEigenSolver<MX> ref{MX(a)};
   EXPECT_LE((ref.eigenvalues() - values).cwiseAbs().maxCoeff(), tol * norm);
 }
 
