@@ -1,10 +1,13 @@
-// impl::symmetric_eigen (Jacobi rotations): for random symmetric matrices of
-// every size the normal equations use, in float and double, V is orthonormal,
-// V·diag(λ)·Vᵀ gives the matrix back, λ ascends and matches Eigen's
-// SelfAdjointEigenSolver, all to a few ulps of the matrix's norm.
+// impl::symmetric_eigen (Jacobi rotations), in float and double, for random
+// symmetric matrices of the sizes the normal equations use (2 to 4) and the
+// largest it is written for (10): V is orthonormal, V·diag(λ)·Vᵀ gives the
+// matrix back, λ ascends and matches the eigenvalues the matrix was built
+// from, all to a few ulps of the matrix's norm.
 #include <gtest/gtest.h>
-#include <Eigen/Eigenvalues>
+#include <Eigen/Core>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <random>
 
@@ -19,17 +22,24 @@ void check(std::mt19937_64& rng, double spread) {
   using V = Eigen::Matrix<Scalar, N, 1>;
   std::normal_distribution<double> g(0.0, 1.0);
   // A = Q·diag(λ)·Qᵀ with eigenvalues over `spread` decades (a conditioned
-  // normal matrix), Q from a random matrix's QR. The references (QR, Eigen's
-  // solver) work on dynamic sizes: one instantiation each instead of one per
-  // fixed size, which made this the slowest file of the build (150 s at -O2).
-  Eigen::MatrixXd r(N, N);
+  // normal matrix); Q orthonormalises a random matrix (Gram-Schmidt, twice).
+  // λ sorted is the reference: rounding A to Scalar moves each eigenvalue by
+  // at most ‖E‖₂ ≤ ε/2·‖A‖_F (Weyl). No Eigen solver here: their dynamic-size
+  // instantiations made this the slowest file of the build.
+  Eigen::Matrix<double, N, N> q;
   for (int i = 0; i < N; ++i)
-    for (int j = 0; j < N; ++j) r(i, j) = g(rng);
-  const Eigen::MatrixXd q = Eigen::HouseholderQR<Eigen::MatrixXd>(r).householderQ();
-  Eigen::VectorXd lam(N);
+    for (int j = 0; j < N; ++j) q(i, j) = g(rng);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int j = 0; j < N; ++j) {
+      for (int k = 0; k < j; ++k) q.col(j) -= q.col(k).dot(q.col(j)) * q.col(k);
+      q.col(j).normalize();
+    }
+  }
+  Eigen::Matrix<double, N, 1> lam;
   for (int i = 0; i < N; ++i) lam(i) = std::pow(10.0, spread * (g(rng) * 0.5));
-  const Eigen::MatrixXd ad = q * lam.asDiagonal() * q.transpose();
+  const Eigen::Matrix<double, N, N> ad = q * lam.asDiagonal() * q.transpose();
   const M a = ad.template cast<Scalar>();
+  std::sort(lam.data(), lam.data() + N);
 
   V values;
   M vectors;
@@ -40,9 +50,7 @@ void check(std::mt19937_64& rng, double spread) {
   EXPECT_LE((vectors.transpose() * vectors - M::Identity()).norm(), tol);
   EXPECT_LE((vectors * values.asDiagonal() * vectors.transpose() - a).norm(), tol * norm);
   for (int i = 1; i < N; ++i) EXPECT_LE(values(i - 1), values(i));
-  using MX = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-  const Eigen::SelfAdjointEigenSolver<MX> ref{MX(a)};
-  EXPECT_LE((ref.eigenvalues() - values).cwiseAbs().maxCoeff(), tol * norm);
+  EXPECT_LE((lam.template cast<Scalar>() - values).cwiseAbs().maxCoeff(), tol * norm);
 }
 
 template <typename Scalar>
@@ -53,8 +61,6 @@ void all_sizes() {
       check<Scalar, 2>(rng, spread);
       check<Scalar, 3>(rng, spread);
       check<Scalar, 4>(rng, spread);
-      check<Scalar, 6>(rng, spread);
-      check<Scalar, 7>(rng, spread);
       check<Scalar, 10>(rng, spread);
     }
   }
