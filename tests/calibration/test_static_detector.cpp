@@ -150,6 +150,14 @@ TEST(StaticDetector, ManySeedsNoMissNoSplit) {
 // below its noise, which must not drag its noise floor down so far that the
 // next, noisy poses look like motion.
 TEST(StaticDetector, APinnedAxisDoesNotHideLaterPoses) {
+  // A pinned axis' floor is first learned from the window its pose ends in,
+  // motion. A floor too high comes down by halving its log ratio to the
+  // noise once per disjoint window (a pose starting over each time) until it
+  // is within 10× of it: from at most 0.8² g² (readings within ±0.8 g) over
+  // kNoise², ceil(log2(log10(0.64 / kNoise²))) = 3 windows, plus the window
+  // the motion ends in. (x86-64 stays within 2; aarch64's last bits took 2.3.)
+  const double jumps = std::ceil(std::log2(std::log10(0.64 / (kNoise * kNoise))));
+  const double begin_tol = (jumps + 1.0) * kWindow / kRate;
   int pinned_poses = 0;
   for (unsigned seed = 100; seed < 120; ++seed) {
     SCOPED_TRACE(seed);
@@ -163,9 +171,7 @@ TEST(StaticDetector, APinnedAxisDoesNotHideLaterPoses) {
     const auto segs = run(r, d);
     ASSERT_EQ(segs.size(), r.poses.size());
     for (std::size_t i = 0; i < segs.size(); ++i) {
-      // Within two windows: a floor first learned from motion (the pinned
-      // axis' first noisy window) comes down in steps, as at a recording's start.
-      EXPECT_NEAR(segs[i].t_begin, r.poses[i].begin, 2 * kWindow / kRate);
+      EXPECT_NEAR(segs[i].t_begin, r.poses[i].begin, begin_tol);
       EXPECT_NEAR(segs[i].t_end, r.poses[i].end, kWindow / kRate);
       if (r.poses[i].g.cwiseAbs().maxCoeff() > 0.81) ++pinned_poses;
     }
