@@ -162,6 +162,8 @@ TEST(GuidedSession, APoseAtTheFullScaleIsNotKept) {
                              (face[axis] > 0 ? "+0.9" : "-0.9") + ") in ";
   EXPECT_EQ(e.message.rfind(expect, 0), 0u) << e.message;
   EXPECT_EQ(f.events.size(), 1u) << "one event, then it waits for a move";
+  // It is not asked for again.
+  EXPECT_GT(std::acos(std::min(1.0, session.next_orientation().u.dot(face))), 0.5);
   f.move();
   f.hold(Eigen::Vector3d(1.0, -1.0, 1.0).normalized(), 2.0);
   EXPECT_EQ(f.events.back().kind, Kind::kAccepted);

@@ -253,7 +253,7 @@ TEST(Lis3dhValues, SaturatesAtFullScale) {
   rig.wait_sample();
   rig.wait_sample();
   ASSERT_TRUE(rig.drv.read(&s).ok());
-  EXPECT_EQ(s.z, -2001);
+  EXPECT_EQ(s.z, -2000);  // the range is symmetric, unlike the converter
   ASSERT_TRUE(rig.drv.configure(rig.config(4)).ok());
   rig.wait_sample();
   ASSERT_TRUE(rig.drv.read(&s).ok());

@@ -146,10 +146,18 @@ TEST_F(Capture, PosesAtTheFullScaleAreNotCalibrated) {
     for (const auto& p : file["pose_list"]) EXPECT_LT(p["t_end"].get<double>(), 100.0) << p;
     EXPECT_EQ(file["full_scale"][1].get<double>(), rec.full_scale->high);
     const Outcome blind = run("calibrate --input rec.csv --out all.json --full-scale none --json");
+    // Blind to the full scale, the pinned poses go in: the fit takes them
+    // (more poses) or finds them inconsistent (exit 3, said in its own words,
+    // without the solver's log).
+    EXPECT_TRUE(blind.code == 0 || blind.code == 3) << blind.err;
     EXPECT_EQ(blind.err.find("full scale"), std::string::npos) << blind.err;
+    EXPECT_EQ(blind.err.find("InitGoogleLogging"), std::string::npos) << blind.err;
+    EXPECT_EQ(blind.err.find("covariance_impl"), std::string::npos) << blind.err;
     if (blind.code == 0) {
       const auto all = nlohmann::json::parse(slurp(path("all.json")));
       EXPECT_GT(all["pose_list"].size(), file["pose_list"].size());
+    } else {
+      EXPECT_NE(blind.err.find("error: "), std::string::npos) << blind.err;
     }
   }
 }

@@ -603,11 +603,10 @@ TEST_F(Cli, PosesAtTheFullScaleAreLeftOut) {
 
   // Ignoring the full scale, the pinned poses are used as measured.
   r = run("calibrate --input rec.csv --out blind.json --full-scale none");
+  ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err.find("full scale"), std::string::npos) << r.err;
-  if (r.code == 0) {
-    const auto blind = nlohmann::json::parse(slurp(path("blind.json")));
-    EXPECT_GT(blind["pose_list"].size(), static_cast<std::size_t>(cal.poses));
-  }
+  const auto blind = nlohmann::json::parse(slurp(path("blind.json")));
+  EXPECT_GT(blind["pose_list"].size(), static_cast<std::size_t>(cal.poses));
 
   // --full-scale given: it replaces the recording's; every pose pinned is
   // too few poses (exit 3), and nonsense is exit 2.
@@ -616,8 +615,12 @@ TEST_F(Cli, PosesAtTheFullScaleAreLeftOut) {
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("poses read at the full scale (-0.05 .. 0.05)"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(path("free.json")));
+  // Limits need not be symmetric: a pose is named with the one it sits at.
   r = run("calibrate --input free.csv --out free.json --full-scale=-0.9:1.5");
-  EXPECT_NE(r.err.find("(-0.9 .. 1.5)"), std::string::npos) << r.err;
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("poses read at the full scale (-0.9 .. 1.5)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" at its full scale (-0.9 in "), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(" at its full scale (+1.5 in "), std::string::npos) << r.err;
   for (const char* bad : {"2:1", "abc", "1:", "nan", "0"}) {
     SCOPED_TRACE(bad);
     r = run(std::string("calibrate --input free.csv --out bad.json --full-scale ") + bad);

@@ -253,9 +253,19 @@ TEST(io_CsvReader, FullScaleComment) {
   EXPECT_FALSE(r.full_scale->saturated(1.99));
   // Tabs and a '+' are numbers as in the data; counts as well as g.
   EXPECT_EQ(parse("#full-scale:\t-32768\t+32767\nt,ax\n0,1\n").full_scale->high, 32767.0);
-  // Without one, or one after the header (a comment like any other): none.
-  EXPECT_FALSE(parse("# full scale +-2 g\nt,ax\n0,1\n").full_scale.has_value());
-  EXPECT_FALSE(parse("t,ax\n# full-scale: -2 2\n0,1\n").full_scale.has_value());
+  // Without one: none; "full scale" in other words is free text.
+  const Recording free_text = parse("# full scale +-2 g\nt,ax\n0,1\n");
+  EXPECT_FALSE(free_text.full_scale.has_value());
+  EXPECT_TRUE(free_text.warnings.empty());
+  // One after the header comes too late for the samples before it: ignored,
+  // with a warning.
+  const Recording late = parse("t,ax\n0,1\n# full-scale: -2 2\n0,1\n");
+  EXPECT_FALSE(late.full_scale.has_value());
+  EXPECT_EQ(late.size(), 2u);
+  ASSERT_EQ(late.warnings.size(), 1u);
+  EXPECT_EQ(late.warnings[0],
+            "rec.csv:3: a full-scale comment after the header is ignored: it must come before "
+            "the header");
   // One that means it but is not understood: a warning naming the line, and
   // nothing assumed; the recording itself is fine.
   for (const char* bad : {"# full-scale: 2 -2", "# full-scale: +-2 g", "# full-scale: -2",
@@ -273,6 +283,11 @@ TEST(io_CsvReader, FullScaleComment) {
   EXPECT_EQ(two.full_scale->high, 2.0);
   ASSERT_EQ(two.warnings.size(), 1u);
   EXPECT_EQ(two.warnings[0], "rec.csv:2: a second full-scale comment; the first one counts");
+  // Also when the first was not understood: nothing is assumed.
+  const Recording bad_first = parse("# full-scale: 2 -2\n# full-scale: -4 4\nt,ax\n0,1\n");
+  EXPECT_FALSE(bad_first.full_scale.has_value());
+  ASSERT_EQ(bad_first.warnings.size(), 2u);
+  EXPECT_EQ(bad_first.warnings[1], "rec.csv:2: a second full-scale comment; the first one counts");
   // The streaming reader knows it after the header, before any sample.
   RecordingReader reader = RecordingReader::from_string("# full-scale: -8 8\nt,ax\n0,1\n", "s");
   ASSERT_TRUE(reader.full_scale().has_value());

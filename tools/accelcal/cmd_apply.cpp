@@ -155,6 +155,7 @@ int run_apply(const ApplyOptions& o) {
 
   io::RecordingReader reader(o.input);
   for (const std::string& w : reader.warnings()) std::cerr << "warning: " << w << "\n";
+  const std::size_t header_warnings = reader.warnings().size();
   const int axes = reader.layout().axes;
   require_same_axes(axes, reader.source(), cal.axes, o.cal);
 
@@ -243,6 +244,9 @@ int run_apply(const ApplyOptions& o) {
   }
   out.commit();
   bar.finish();
+  // Those the reader met among the rows (a full-scale comment after the header).
+  for (std::size_t i = header_warnings; i < reader.warnings().size(); ++i)
+    std::cerr << "warning: " << reader.warnings()[i] << "\n";
   if (no_temp > 0)
     std::cerr << "warning: " << no_temp << " rows have no temp_c: the calibration's bias drift "
               << "was not applied to them (bias at " << drift->reference_c << " C used)\n";

@@ -200,8 +200,9 @@ int run_guide(const GuideOptions& o) {
         break;
       case K::kSaturated:
         ++rejected;
-        // Three in a row from different orientations are no accident: the
-        // range is too small for this sensor, or an axis is stuck.
+        // Three since the last kept pose, each in an orientation not asked
+        // before (the session never asks for one that pinned again), are no
+        // accident: the range is too small for this sensor, or an axis is stuck.
         if (++saturated >= 3) {
           return stop(kExitUndetermined,
                       std::to_string(saturated) + " poses read at the full scale of +-" +

@@ -3,6 +3,7 @@
 #include <exception>
 #include <iostream>
 
+#include "accelcal/calibration/solver.hpp"
 #include "accelcal/io/errors.hpp"
 #include "accelcal/version.hpp"
 #include "command.hpp"
@@ -26,6 +27,7 @@ std::vector<Registrar> subcommands() {
 
 int main(int argc, char** argv) {
   using namespace accelcal::tool;
+  accelcal::calibration::quiet_solver_log();
   CLI::App app{
       "accelcal: calibrate 1-, 2- and 3-axis accelerometers and turn their readings into "
       "orientation.\nRun `accelcal SUBCOMMAND --help` for each subcommand's options.",

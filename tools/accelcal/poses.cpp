@@ -61,6 +61,12 @@ std::string number(double v) {
   return buf;
 }
 
+std::string signed_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%+.6g", v);
+  return buf;
+}
+
 // "ax at its full scale (+1.99609 in 412 of 412 samples)", for each axis
 // with saturated samples; empty when none.
 std::string pinned_axes(const io::Recording& rec, const calibration::RecordedPose& r) {
@@ -69,10 +75,12 @@ std::string pinned_axes(const io::Recording& rec, const calibration::RecordedPos
   for (int a = 0; a < rec.axes(); ++a) {
     const std::size_t n = r.saturated[static_cast<std::size_t>(a)];
     if (n == 0) continue;
-    const bool high = r.mean[a] > 0.0;
+    // The limit it sits at: the one nearer its mean (limits need not be symmetric).
+    const bool high =
+        std::abs(r.mean[a] - rec.full_scale->high) <= std::abs(r.mean[a] - rec.full_scale->low);
     if (!out.empty()) out += ", ";
     out += std::string(kNames[rec.axes() - 1][a]) + " at its full scale (" +
-           (high ? "+" + number(rec.full_scale->high) : number(rec.full_scale->low)) + " in " +
+           signed_number(high ? rec.full_scale->high : rec.full_scale->low) + " in " +
            std::to_string(n) + " of " + std::to_string(r.samples) + " samples)";
   }
   return out;
@@ -112,6 +120,9 @@ std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::
 
   std::vector<PoseEstimate> poses;
   std::size_t saturated_poses = 0;
+  // Unlabelled poses are numbered as found, so a pose left out keeps its
+  // number in the warnings and the next one does not take it.
+  int found_poses = 0;
   for (const Span& span : spans) {
     if (span.last - span.first + 1 < 10) {
       // Short runs between fixture positions are the fixture moving.
@@ -150,7 +161,7 @@ std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::
     }
     for (const calibration::RecordedPose& r : list) {
       PoseEstimate p;
-      p.label = labelled ? span.label : static_cast<int>(poses.size());
+      p.label = labelled ? span.label : found_poses++;
       if (const std::string pin = pinned_axes(rec, r); !pin.empty()) {
         ++saturated_poses;
         warnings.push_back("pose " + std::to_string(p.label) + " " + at(rec, span.first + r.first) +

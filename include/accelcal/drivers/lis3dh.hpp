@@ -151,7 +151,10 @@ inline constexpr std::size_t kRangeCount = sizeof(kRangesG) / sizeof(kRangesG[0]
 /// Sensitivity in mg/digit in high-resolution mode, per FS (DS Table 4, So).
 inline constexpr double kHrSensitivityMg[] = {1.0, 2.0, 4.0, 12.0};
 /// The full scale in high-resolution counts, per FS: 2 g / 1 mg ... 16 g /
-/// 12 mg, rounded down (1333 of the 12 bits' 2047 at ±16 g).
+/// 12 mg, rounded down (1333 of the 12 bits' 2047 at ±16 g). The data sheet
+/// gives the full scale, not the code at which a chip's output stops; taken
+/// as the limit, a reading beyond it (up to 2047) is flagged as saturated,
+/// which errs on the safe side.
 inline constexpr std::int32_t kHrFullScaleCounts[] = {2000, 2000, 2000, 1333};
 /// In normal (10-bit) mode (DS Table 4 and 3.2.1).
 inline constexpr double kNormalSensitivityMg[] = {4.0, 8.0, 16.0, 48.0};

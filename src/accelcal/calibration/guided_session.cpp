@@ -64,6 +64,9 @@ void GuidedSession::choose_next() {
     for (const PoseObservation& p : poses_) {
       near = near || angle_deg(p.mean, cube[c].u) < options_.min_separation_deg;
     }
+    for (const Eigen::Vector3d& u : saturated_) {
+      near = near || angle_deg(u, cube[c].u) < options_.min_separation_deg;
+    }
     if (near) continue;
     blocks.push_back(nominal_row(cube[c].u));
     index.push_back(c);
@@ -205,9 +208,12 @@ SessionEvent GuidedSession::try_accept(double now, double limit) {
     for (int a = 0; a < 3; ++a) {
       if (pinned[a] == 0) continue;
       char buf[96];
+      // The limit it sits at: the one nearer its mean (limits need not be symmetric).
+      const double at = std::abs(m[a] - options_.clip_high) <= std::abs(m[a] - options_.clip_low)
+                            ? options_.clip_high
+                            : options_.clip_low;
       std::snprintf(buf, sizeof buf, "%s%c at its full scale (%+.6g) in %zu of %zu samples",
-                    which.empty() ? "" : ", ", "xyz"[a],
-                    m[a] > 0.0 ? options_.clip_high : options_.clip_low, pinned[a], used);
+                    which.empty() ? "" : ", ", "xyz"[a], at, pinned[a], used);
       which += buf;
     }
     if (!which.empty()) {
@@ -215,6 +221,8 @@ SessionEvent GuidedSession::try_accept(double now, double limit) {
       rest_ = m;
       move_count_ = 0;
       wait_start_ = -1.0;
+      saturated_.push_back(m.normalized());
+      choose_next();
       return {SessionEvent::Kind::kSaturated, -1, which};
     }
   }

@@ -69,12 +69,13 @@ struct SessionEvent {
     kMoving,           ///< the device left the last pose: the next one is awaited
     kAccepted,         ///< a pose was measured and kept
     kTooClose,         ///< a still pose too close to pose `other`: not kept
-    kSaturated,        ///< a still pose that reads at the full scale: not kept
     kMoved,            ///< the calibrator found pose `other` inconsistent: dropped
     kTargetReached,    ///< done: the calibration meets the target
     kPoseLimit,        ///< done: max_poses reached before the target
     kNeverStill,       ///< still_timeout_s without a usable still stretch
     kCannotCalibrate,  ///< the poses do not determine a calibration (see message)
+    kSaturated,        ///< a still pose that reads at the full scale: not kept,
+                       ///< and not asked for again
   };
   Kind kind = Kind::kNone;
   int other = -1;       ///< the pose a rejection refers to (0-based)
@@ -128,6 +129,8 @@ class GuidedSession {
 
   std::vector<PoseObservation> poses_;
   std::vector<std::string> names_;
+  // Where readings pinned at the full scale: not asked for again.
+  std::vector<Eigen::Vector3d> saturated_;
   std::optional<GravityNormResult> result_;
   const OrientationCandidate* next_ = nullptr;
   double first_t_ = -1.0;

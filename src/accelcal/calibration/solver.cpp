@@ -1,5 +1,7 @@
 #include "accelcal/calibration/solver.hpp"
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -58,6 +60,12 @@ double robust_scatter(const std::vector<double>& z, int parameters) {
   const double m = static_cast<double>(z.size());
   if (!(m > parameters)) return 1.0;
   return std::max(1.0, 1.4826 * median_abs(z) * std::sqrt(m / (m - parameters)));
+}
+
+void quiet_solver_log() noexcept {
+  // Below the threshold a message is dropped before glog's "Logging before
+  // InitGoogleLogging()" notice; FATAL still aborts, as it must.
+  FLAGS_minloglevel = google::GLOG_FATAL;
 }
 
 }  // namespace accelcal::calibration

@@ -94,4 +94,10 @@ double median_abs(std::vector<double> v);
 /// no more residuals than parameters.
 double robust_scatter(const std::vector<double>& z, int parameters);
 
+/// Keeps the solver's own log quiet: Ceres writes diagnostics such as "Covariance
+/// matrix is near rank deficient" to stderr through glog, while the calibrators
+/// report each such failure as a status in their own words. For programs (the
+/// tool calls it first); a library leaves the log, which is the process's, alone.
+void quiet_solver_log() noexcept;
+
 }  // namespace accelcal::calibration

@@ -258,7 +258,10 @@ void Recording::reserve(std::size_t n) {
 // The parser
 
 struct RecordingReader::Impl {
-  explicit Impl(InputFile file) : in(std::move(file)), buf(kBlockSize) { read_header(); }
+  explicit Impl(InputFile file) : in(std::move(file)), buf(kBlockSize) {
+    read_header();
+    header_read = true;
+  }
 
   InputFile in;
   std::vector<char> buf;
@@ -271,6 +274,8 @@ struct RecordingReader::Impl {
   RecordingLayout layout;
   std::vector<std::string> warnings;
   std::optional<FullScale> full_scale;
+  bool full_scale_seen = false;  // a first one, understood or not
+  bool header_read = false;
   std::vector<std::uint8_t> slots;  // per header field: a Column index or kIgnore
   bool have_prev_t = false;
   double prev_t = 0.0;
@@ -427,10 +432,17 @@ struct RecordingReader::Impl {
     trim(b, e);
     if (static_cast<std::size_t>(e - b) < kKeyLen || std::memcmp(b, kKey, kKeyLen) != 0) return;
     const std::string where = in.name() + ":" + std::to_string(line_no) + ": ";
-    if (full_scale) {
+    if (header_read) {
+      warnings.push_back(where +
+                         "a full-scale comment after the header is ignored: it must "
+                         "come before the header");
+      return;
+    }
+    if (full_scale_seen) {
       warnings.push_back(where + "a second full-scale comment; the first one counts");
       return;
     }
+    full_scale_seen = true;
     const char* p = b + kKeyLen;
     trim(p, e);
     const char* gap = p;
@@ -480,7 +492,10 @@ struct RecordingReader::Impl {
     const char* e = nullptr;
     for (;;) {
       if (!next_line(b, e)) return false;
-      if (b < e && *b == '#') continue;
+      if (b < e && *b == '#') {
+        read_full_scale(b + 1, e);
+        continue;
+      }
       if (is_blank(b, e)) continue;
       break;
     }

@@ -228,7 +228,9 @@ void SimLis3dh::on_sample(const Eigen::Vector3d& g, double temp_c) noexcept {
   }
   Words w{};
   for (int i = 0; i < 3; ++i) {
-    const std::int32_t counts = to_counts(g[i] + deflection, g_per_count, limit);
+    std::int32_t counts = to_counts(g[i] + deflection, g_per_count, limit);
+    // The range's full scale is symmetric, the converter's two's complement.
+    if (full_scale <= converter_max) counts = std::max(counts, -full_scale);
     w[static_cast<std::size_t>(i)] =
         static_cast<std::uint16_t>((static_cast<std::uint32_t>(counts) << shift) & 0xFFFFU);
   }
