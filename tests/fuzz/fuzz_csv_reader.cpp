@@ -41,7 +41,22 @@ void check_recording(const io::Recording& rec) {
   FUZZ_CHECK(l.has(Column::kRefX) == l.has(Column::kRefY));
   FUZZ_CHECK(l.has(Column::kRefX) == l.has(Column::kRefZ));
   FUZZ_CHECK(l.header.size() == l.columns().size() + l.unknown_columns.size());
-  FUZZ_CHECK(rec.warnings.size() == (l.unknown_columns.empty() ? 0U : 1U));
+  // Warnings: one for unknown columns, and one per full-scale comment not
+  // used (malformed, a second one, or after the header), each naming its line.
+  std::size_t unknown = 0;
+  for (const std::string& w : rec.warnings) {
+    FUZZ_CHECK(w.rfind("fuzz.csv:", 0) == 0);
+    if (w.find(": ignoring unknown column") != std::string::npos) {
+      ++unknown;
+    } else {
+      FUZZ_CHECK(w.find("full-scale comment") != std::string::npos);
+    }
+  }
+  FUZZ_CHECK(unknown == (l.unknown_columns.empty() ? 0U : 1U));
+  if (rec.full_scale) {
+    FUZZ_CHECK(std::isfinite(rec.full_scale->low) && std::isfinite(rec.full_scale->high));
+    FUZZ_CHECK(rec.full_scale->low < rec.full_scale->high);
+  }
   const std::size_t n = rec.size();
   for (Column c : kDoubleColumns) {
     const std::vector<double>& v = rec.column(c);

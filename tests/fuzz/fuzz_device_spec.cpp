@@ -88,6 +88,8 @@ void check_fault_item(const std::string& item) {
     FUZZ_CHECK(at(f->reset_at_s));
   } else if (kind == "drdy-dead") {
     FUZZ_CHECK(at(f->drdy_dead_at_s));
+  } else if (kind == "stuck") {
+    FUZZ_CHECK(at(f->stuck_at_s));
   } else {
     FUZZ_CHECK(kind == "identity" && f->wrong_identity >= 0 && f->wrong_identity <= 0xFF);
   }
