@@ -27,7 +27,13 @@
 //  - the ends of a pose are trimmed while its edge samples sit more than
 //    3 σ from the mean of the rest (the last of a swing, the first of a
 //    move), so a window's worth of gradual motion does not bias the mean;
-//  - a pose shorter than min_still_duration is not emitted.
+//  - a pose shorter than min_still_duration is not emitted;
+//  - quantised readings (resolution q > 0): rounding alone gives a still
+//    window up to (q/2)² of variance (a reading toggling between two codes)
+//    and q²/12 on average, so the floor never falls below q²/12 and every
+//    test compares against at least q²/4: a window of constant readings, or
+//    one toggling between adjacent codes, is still. See docs/calibration.md,
+//    "Poses: what is still, and the σ of a mean".
 //
 // Times are Scalar: with float keep them relative (float has a 1 ms
 // resolution only up to about 16000 s).
@@ -54,7 +60,7 @@ struct StaticDetectorConfig {
   Scalar min_still_duration = Scalar(0.5);
   /// A sample farther than outlier_k·σ from the pose mean is an outlier.
   Scalar outlier_k = Scalar(6);
-  /// This many consecutive outliers are motion, fewer are glitches.
+  /// This many consecutive outliers are motion, fewer are glitches (≤ 8).
   std::uint32_t max_outlier_run = 3;
   /// The floor tracks this quantile of the window variances.
   Scalar floor_quantile = Scalar(0.5);
@@ -62,9 +68,14 @@ struct StaticDetectorConfig {
   Scalar floor_step = Scalar(0.1);
   /// Weight of the upward step for windows above leave_ratio·floor (motion).
   Scalar motion_weight = Scalar(0.02);
-  /// Lower bound of the floor (per-axis variance, reading units squared),
-  /// e.g. LSB²/12 for a quantised sensor.
+  /// Lower bound of the floor (per-axis variance, reading units squared):
+  /// only keeps the ratios finite on constant readings. The default suits
+  /// readings of order 1 (g, or readings normalised to their spread, as
+  /// segment_recording does); for raw counts set `resolution` instead.
   Scalar min_variance = Scalar(1e-12);
+  /// The readings' step (one LSB, reading units; 1 for raw counts); 0: not
+  /// quantised or unknown.
+  Scalar resolution = Scalar(0);
   /// Optional prior floor (per-axis variance, e.g. from the datasheet's
   /// noise density); ≤ 0 means learn it from the first windows.
   Scalar initial_floor = Scalar(0);
@@ -85,8 +96,10 @@ struct StaticSegment {
   std::uint32_t samples = 0;   ///< samples behind the mean
   std::uint32_t rejected = 0;  ///< outliers dropped (glitches)
   Vector mean = Vector::Zero();
-  Vector noise = Vector::Zero();       ///< per-axis standard deviation
-  Vector mean_sigma = Vector::Zero();  ///< noise / √samples
+  Vector noise = Vector::Zero();  ///< per-axis standard deviation
+  /// noise / √samples, at least resolution/√12 when the noise is under
+  /// half a step (the rounding does not average away).
+  Vector mean_sigma = Vector::Zero();
 };
 
 template <typename Scalar, int kAxes, int kWindow = 25>
@@ -104,23 +117,25 @@ class StaticDetector {
   /// Replaces the configuration and resets the detector.
   /// Returns kInvalidArgument (keeping the old configuration) when a value is
   /// non-finite or out of its domain: 1 < enter_ratio < leave_ratio,
-  /// outlier_k > 0, max_outlier_run ≥ 1, 0 < floor_quantile < 1,
+  /// outlier_k > 0, 1 ≤ max_outlier_run ≤ 8, 0 < floor_quantile < 1,
   /// 0 < floor_step ≤ 1, 0 ≤ motion_weight ≤ 1, min_variance > 0,
-  /// min_still_duration ≥ 0, clip_low < clip_high.
+  /// resolution ≥ 0, min_still_duration ≥ 0, clip_low < clip_high.
   Status configure(const Config& config) noexcept {
     using std::isfinite;
     const Config& c = config;
-    const bool finite =
-        isfinite(c.enter_ratio) && isfinite(c.leave_ratio) && isfinite(c.min_still_duration) &&
-        isfinite(c.outlier_k) && isfinite(c.floor_quantile) && isfinite(c.floor_step) &&
-        isfinite(c.motion_weight) && isfinite(c.min_variance) && isfinite(c.initial_floor);
+    const bool finite = isfinite(c.enter_ratio) && isfinite(c.leave_ratio) &&
+                        isfinite(c.min_still_duration) && isfinite(c.outlier_k) &&
+                        isfinite(c.floor_quantile) && isfinite(c.floor_step) &&
+                        isfinite(c.motion_weight) && isfinite(c.min_variance) &&
+                        isfinite(c.initial_floor) && isfinite(c.resolution);
     if (!finite || !(c.enter_ratio > Scalar(1)) || !(c.leave_ratio > c.enter_ratio) ||
         !(c.outlier_k > Scalar(0)) || c.max_outlier_run < 1 ||
+        c.max_outlier_run > static_cast<std::uint32_t>(kMaxRun) ||
         !(c.floor_quantile > Scalar(0) && c.floor_quantile < Scalar(1)) ||
         !(c.floor_step > Scalar(0) && c.floor_step <= Scalar(1)) ||
         !(c.motion_weight >= Scalar(0) && c.motion_weight <= Scalar(1)) ||
-        !(c.min_variance > Scalar(0)) || !(c.min_still_duration >= Scalar(0)) ||
-        !(c.clip_low < c.clip_high)) {
+        !(c.min_variance > Scalar(0)) || !(c.resolution >= Scalar(0)) ||
+        !(c.min_still_duration >= Scalar(0)) || !(c.clip_low < c.clip_high)) {
       return Status(StatusCode::kInvalidArgument, "static detector configuration out of domain");
     }
     config_ = config;
@@ -166,7 +181,10 @@ class StaticDetector {
     }
     if (still_) {
       if (is_outlier(x)) {
-        // Not in the window: one glitch must not end the pose.
+        // Not in the window: one glitch must not end the pose. Kept aside:
+        // if the run is motion, it is where the next pose may begin.
+        run_t_[outlier_run_] = t;
+        run_x_.col(outlier_run_) = x;
         ++outlier_run_;
         if (outlier_run_ < config_.max_outlier_run) {
           have_last_ = true;
@@ -174,8 +192,9 @@ class StaticDetector {
           return false;
         }
         // A run this long is motion.
+        const std::uint32_t run = outlier_run_;
         end_pose(0);
-        window_push(t, x);
+        for (std::uint32_t j = 0; j < run; ++j) window_push(run_t_[j], run_x_.col(j));
         update_floor();
         have_last_ = true;
         last_t_ = t;
@@ -254,6 +273,10 @@ class StaticDetector {
     down_ = exp(-s * (Scalar(1) - q));
     up_ = exp(s * q);
     up_motion_ = exp(s * q * config_.motion_weight);
+    const Scalar r = config_.resolution;
+    floor_min_ =
+        r * r / Scalar(12) > config_.min_variance ? r * r / Scalar(12) : config_.min_variance;
+    compare_min_ = r * r / Scalar(4);
     reset();
   }
 
@@ -299,7 +322,7 @@ class StaticDetector {
     using std::sqrt;
     if (floor_ready_ && !fresh_) return;
     fresh_ = false;
-    const Vector v = window_variance().cwiseMax(config_.min_variance);
+    const Vector v = window_variance().cwiseMax(floor_min_);
     const Eigen::Matrix<bool, kAxes, 1> clipped = window_clipped();
     if (!floor_ready_) {
       floor_ = v;
@@ -323,7 +346,7 @@ class StaticDetector {
         log_sum_[a] = log(floor_[a]);
         warm_[a] = 1;
         jumped_ = true;
-      } else if (v[a] > config_.leave_ratio * slack(a) * floor_[a]) {
+      } else if (v[a] > config_.leave_ratio * slack(a) * compared(a)) {
         floor_[a] *= up_motion_;  // motion: barely counts
       } else if (warm_[a] < kWarmup) {
         log_sum_[a] += log(v[a]);
@@ -334,8 +357,13 @@ class StaticDetector {
       } else {
         floor_[a] *= up_;
       }
-      if (floor_[a] < config_.min_variance) floor_[a] = config_.min_variance;
+      if (floor_[a] < floor_min_) floor_[a] = floor_min_;
     }
+  }
+
+  // The floor a variance is compared against: what rounding alone can give.
+  Scalar compared(int a) const noexcept {
+    return floor_[a] > compare_min_ ? floor_[a] : compare_min_;
   }
 
   // Per axis: a sample of the window at or beyond the clip limits.
@@ -363,7 +391,7 @@ class StaticDetector {
     const Vector v = window_variance();
     Scalar r = Scalar(0);
     for (int a = 0; a < kAxes; ++a) {
-      const Scalar ra = v[a] / (floor_[a] * slack(a));
+      const Scalar ra = v[a] / (compared(a) * slack(a));
       if (ra > r) r = ra;
     }
     return r;
@@ -373,7 +401,7 @@ class StaticDetector {
     const Vector v = window_variance();
     Scalar r = Scalar(0);
     for (int a = 0; a < kAxes; ++a) {
-      const Scalar ra = v[a] / floor_[a];
+      const Scalar ra = v[a] / compared(a);
       if (ra > r) r = ra;
     }
     return r;
@@ -384,7 +412,7 @@ class StaticDetector {
     Scalar m = Scalar(0);
     for (int a = 0; a < kAxes; ++a) {
       const Scalar d = x[a] - mean[a];
-      const Scalar z2 = d * d / floor_[a];
+      const Scalar z2 = d * d / compared(a);
       if (z2 > m) m = z2;
     }
     return m;
@@ -425,7 +453,7 @@ class StaticDetector {
     const Scalar n1 = static_cast<Scalar>(acc_.n - 1);
     for (int a = 0; a < kAxes; ++a) {
       // The floor is the typical window variance: never trust less.
-      const Scalar var = acc_.m2[a] / n1 > floor_[a] ? acc_.m2[a] / n1 : floor_[a];
+      const Scalar var = acc_.m2[a] / n1 > compared(a) ? acc_.m2[a] / n1 : compared(a);
       const Scalar dev = x[a] - acc_.mean[a];
       if (dev * dev > config_.outlier_k * config_.outlier_k * var) return true;
     }
@@ -461,9 +489,17 @@ class StaticDetector {
     segment_.rejected = acc_.rejected;
     segment_.mean = acc_.mean;
     const Scalar n = static_cast<Scalar>(acc_.n);
+    const Scalar q = config_.resolution;
     for (int a = 0; a < kAxes; ++a) {
       segment_.noise[a] = sqrt(acc_.m2[a] / (n - Scalar(1)));
       segment_.mean_sigma[a] = segment_.noise[a] / sqrt(n);
+      // Noise under half a step (Sheppard: s² < q²/12 + q²/4) does not
+      // dither the rounding, which then does not average away.
+      const Scalar rounding = q / sqrt(Scalar(12));
+      if (Scalar(3) * segment_.noise[a] * segment_.noise[a] < q * q &&
+          segment_.mean_sigma[a] < rounding) {
+        segment_.mean_sigma[a] = rounding;
+      }
     }
     ready_ = true;
   }
@@ -476,6 +512,8 @@ class StaticDetector {
   Scalar down_ = Scalar(1);
   Scalar up_ = Scalar(1);
   Scalar up_motion_ = Scalar(1);
+  Scalar floor_min_ = Scalar(0);    // lower bound of the learnt floor
+  Scalar compare_min_ = Scalar(0);  // lower bound of the floor in every test
 
   // Window: ring buffer of samples and their times.
   Eigen::Matrix<Scalar, kAxes, kWindow> buf_ = Eigen::Matrix<Scalar, kAxes, kWindow>::Zero();
@@ -500,6 +538,10 @@ class StaticDetector {
   bool ready_ = false;
   Scalar last_t_ = Scalar(0);
   std::uint32_t outlier_run_ = 0;
+  // The samples of the current outlier run, oldest first.
+  static constexpr int kMaxRun = 8;
+  Eigen::Matrix<Scalar, kAxes, kMaxRun> run_x_ = Eigen::Matrix<Scalar, kAxes, kMaxRun>::Zero();
+  Eigen::Matrix<Scalar, kMaxRun, 1> run_t_ = Eigen::Matrix<Scalar, kMaxRun, 1>::Zero();
   Accumulator acc_{};
   int acc_tail_ = 0;  // newest window samples that are in acc_
   Segment segment_{};

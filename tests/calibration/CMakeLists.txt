@@ -43,3 +43,11 @@ if(ACCELCAL_WITH_SIMULATION)
                     accelcal::calibration accelcal::simulation)
   target_include_directories(test_firmware_agreement PRIVATE ${PROJECT_SOURCE_DIR}/firmware_examples)
 endif()
+
+# Issue 18: anyone's recording — unit and offset invariance, held skews, misfit, held-out error.
+accelcal_add_test(test_any_recording SOURCES test_any_recording.cpp LIBS accelcal::calibration)
+
+# Issue 18 item 3: still readings (constant, quantised, repeated rows), the σ of a pose mean,
+# and segmentation in any unit and offset.
+accelcal_add_test(test_segmentation_still SOURCES test_segmentation_still.cpp LIBS
+                  accelcal::calibration)

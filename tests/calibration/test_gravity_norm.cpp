@@ -205,7 +205,9 @@ TEST(GravityNorm, RefusesRotationsAboutOneAxis) {
     u.emplace_back(std::cos(a), 0.0, std::sin(a));
   }
   GravityNormDiagnostics d;
-  expect_refused(simulate(t, u, 0.002, 100, 1.0, rng), "bias_y", &d);
+  expect_refused(simulate(t, u, 0.002, 100, 1.0, rng), nullptr, &d);
+  // What y never excites is named: its bias or its scale.
+  EXPECT_TRUE(names(d, "bias_y") || names(d, "scale_y")) << d.message;
   EXPECT_NE(d.message.find("one circle"), std::string::npos) << d.message;
   // The orientations to add bring y out of the horizontal.
   ASSERT_FALSE(d.suggested_orientations.empty());
@@ -347,8 +349,9 @@ TEST(GravityNorm, FitsTheBiasTemperatureCoefficient) {
   EXPECT_TRUE(fit->dropped.empty());
   if (plain.ok()) {
     EXPECT_FALSE(plain->temperature.fitted);
-    EXPECT_GE(plain->dropped.size(), 3u);
-    EXPECT_GT(plain->chi2 / plain->dof, 3.0 * fit->chi2 / fit->dof);
+    // Unmodelled drift is misfit: it widens the σ instead of passing as noise.
+    EXPECT_GT(plain->residual_rms, 2.0 * fit->residual_rms);
+    EXPECT_GT(plain->misfit, 0.0);
   } else {
     EXPECT_EQ(plain.status().code(), StatusCode::kNotConverged) << plain.status().message();
   }

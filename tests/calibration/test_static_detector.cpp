@@ -136,6 +136,58 @@ TEST(StaticDetector, FloatOnAMicrocontrollerBudget) {
   check_found(r, run(r, d));
 }
 
+// Raw counts of a quiet part (100 counts per g around 32768: the 2 mg noise
+// is 0.2 LSB), told its step: readings on one code or toggling between two
+// are still, every pose is found whole, and a mean's σ is at least the
+// rounding's 1/√12 LSB.
+template <typename Scalar>
+void quantised_counts_are_still() {
+  const Recording g = make_recording({3.0, 2.5, 4.0, 2.0, 3.5}, {1.5, 2.0, 1.0, 1.8}, 21);
+  Recording r = g;
+  for (auto& x : r.x) x = (32768.0 + 100.0 * x.array()).round().matrix();
+  StaticDetector<Scalar, 3, kWindow> d;
+  StaticDetectorConfig<Scalar> c;
+  c.resolution = Scalar(1);
+  ASSERT_TRUE(d.configure(c).ok());
+  const auto segs = run(r, d);
+  ASSERT_EQ(segs.size(), r.poses.size());
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const Pose& p = r.poses[i];
+    SCOPED_TRACE(::testing::Message() << "pose " << i);
+    EXPECT_GT(segs[i].samples, 0.8 * (p.end - p.begin) * kRate);
+    // A move's first 0.2 s change the reading by only 1-3 steps: one window.
+    EXPECT_GE(static_cast<double>(segs[i].t_begin), p.begin - 0.25);
+    EXPECT_LE(static_cast<double>(segs[i].t_end), p.end + 0.25);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(static_cast<double>(segs[i].mean[a]), 32768.0 + 100.0 * p.g[a], 1.0);
+      EXPECT_GE(static_cast<double>(segs[i].mean_sigma[a]), 0.99 / std::sqrt(12.0));
+    }
+  }
+}
+
+TEST(StaticDetector, QuantisedCountsAreStill) {
+  quantised_counts_are_still<double>();
+  quantised_counts_are_still<float>();
+}
+
+// Exactly constant readings in each pose (a table of values, no step known):
+// every pose is found.
+TEST(StaticDetector, ConstantReadingsAreStill) {
+  Recording r = make_recording({3.0, 2.5, 4.0, 2.0}, {1.5, 2.0, 1.0}, 22);
+  for (std::size_t k = 0; k < r.t.size(); ++k) {
+    for (const Pose& p : r.poses) {
+      if (r.t[k] >= p.begin && r.t[k] < p.end) r.x[k] = p.g;
+    }
+  }
+  StaticDetector<double, 3, kWindow> d;
+  const auto segs = run(r, d);
+  ASSERT_EQ(segs.size(), r.poses.size());
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    EXPECT_GT(segs[i].samples, 0.9 * (r.poses[i].end - r.poses[i].begin) * kRate);
+    EXPECT_EQ(segs[i].noise, Eigen::Vector3d::Zero());
+  }
+}
+
 TEST(StaticDetector, ManySeedsNoMissNoSplit) {
   for (unsigned seed = 100; seed < 120; ++seed) {
     SCOPED_TRACE(seed);

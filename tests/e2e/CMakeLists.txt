@@ -16,6 +16,10 @@ endfunction()
 accelcal_add_test(test_cli SOURCES test_cli.cpp LIBS accelcal::io)
 accelcal_uses_tool(test_cli)
 
+# Recordings as users have them: other column names, metadata, no t column.
+accelcal_add_test(test_input_layouts SOURCES test_input_layouts.cpp LIBS accelcal::io)
+accelcal_uses_tool(test_input_layouts)
+
 # accelcal report, and its rendering in a real headless browser (Debian's chromium; installed by
 # tools/install-deps.sh --dev). CI requires the browser so the rendering test cannot drop out.
 accelcal_add_test(test_report SOURCES test_report.cpp)
@@ -49,3 +53,15 @@ accelcal_add_test(test_guide SOURCES test_guide.cpp ${PROJECT_SOURCE_DIR}/tools/
                   LIBS accelcal::io accelcal::calibration)
 accelcal_uses_tool(test_guide)
 target_include_directories(test_guide PRIVATE ${PROJECT_SOURCE_DIR}/tools/accelcal)
+
+# Issue 18: raw counts, the study's tables, six-side sessions through the tool.
+accelcal_add_test(test_calibrate_any SOURCES test_calibrate_any.cpp LIBS accelcal::io)
+accelcal_uses_tool(test_calibrate_any)
+
+# Issue 18: real sensors' recordings from ../shared/real (skipped without it, failing under CI).
+accelcal_add_test(test_real_recordings SOURCES test_real_recordings.cpp LIBS accelcal::io)
+accelcal_uses_tool(test_real_recordings)
+
+# Issue 18 item 3: quantised still readings are still.
+accelcal_add_test(test_still SOURCES test_still.cpp LIBS accelcal::io)
+accelcal_uses_tool(test_still)

@@ -233,9 +233,10 @@ TEST(io_CsvReader, UnknownColumnsGiveOneWarning) {
   EXPECT_EQ(r.layout.unknown_columns, (std::vector<std::string>{"foo", "bar"}));
   EXPECT_EQ(r.layout.header, (std::vector<std::string>{"t", "ax", "foo", "bar"}));
   EXPECT_EQ(r.size(), 2u);
-  const Recording one = parse("t,ax,Ax\n0,1,2\n");
+  // Only axis names have case-insensitive aliases; the others are exact.
+  const Recording one = parse("t,ax,Temp_C\n0,1,2\n");
   ASSERT_EQ(one.warnings.size(), 1u);
-  EXPECT_EQ(one.warnings[0], "rec.csv:1: ignoring unknown column 'Ax'");
+  EXPECT_EQ(one.warnings[0], "rec.csv:1: ignoring unknown column 'Temp_C'");
 }
 
 TEST(io_CsvReader, FullScaleComment) {

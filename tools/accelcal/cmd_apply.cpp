@@ -35,6 +35,7 @@ struct ApplyOptions {
   std::string input;
   std::string out;
   std::string blob;
+  InputOptions in;
 };
 
 Axis2Params<double> axis2_params(const io::Calibration2& c) {
@@ -153,7 +154,7 @@ int run_apply(const ApplyOptions& o) {
   if (o.input.empty() || o.out.empty())
     throw ToolError(kExitBadInput, "--input REC.csv and --out OUT.csv are required");
 
-  io::RecordingReader reader(o.input);
+  io::RecordingReader reader = open_input_reader(o.input, o.in);
   for (const std::string& w : reader.warnings()) std::cerr << "warning: " << w << "\n";
   const std::size_t header_warnings = reader.warnings().size();
   const int axes = reader.layout().axes;
@@ -277,6 +278,7 @@ Subcommand register_apply(CLI::App& parent) {
   app->add_option("--input", o->input, "recording CSV ('-' for stdin)");
   app->add_option("--out", o->out, "output CSV, or the JSON when converting a blob ('-': stdout)");
   app->add_option("--blob", o->blob, "firmware blob to write (with --cal) or read (without)");
+  add_input_options(app, o->in);
   return {app, [o] { return run_apply(*o); }};
 }
 

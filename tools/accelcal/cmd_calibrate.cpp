@@ -20,6 +20,7 @@
 #include "accelcal/calibration/axis2_ellipse.hpp"
 #include "accelcal/calibration/gravity_norm.hpp"
 #include "accelcal/calibration/known_orientation.hpp"
+#include "accelcal/calibration/reading_frame.hpp"
 #include "accelcal/io/calibration_json.hpp"
 #include "accelcal/io/csv_writer.hpp"
 #include "accelcal/io/output.hpp"
@@ -48,6 +49,8 @@ struct CalibrateOptions {
   double target_mg = 0.5;
   std::string residuals;
   std::string full_scale;
+  InputOptions in;
+  bool faces = false;
 };
 
 // --full-scale: "G" (±G), "LOW:HIGH", or "none" (ignore the recording's).
@@ -181,6 +184,7 @@ void add_known_fit(const calibration::KnownOrientationFit& f, const std::vector<
   out.extra["pose_residuals"] = f.pose_residuals;
   out.extra["fixture_error_prior_deg"] = f.orientation_sigma_deg;
   out.extra["fixture_error_estimated"] = f.orientation_sigma_estimated;
+  if (f.dof <= 0) out.extra["held_out_norm_rms"] = nullptr;  // an exact solve: nothing to check
   if (f.orientation_sigma_deg > 0.0) {
     nlohmann::ordered_json e = nlohmann::ordered_json::array();
     for (const Eigen::Vector3d& v : f.orientation_error) e.push_back(v.norm() / kDeg);
@@ -229,7 +233,7 @@ Outcome calibrate_1axis(const std::vector<PoseEstimate>& poses, const CalibrateO
   out.rows = {{"a", out.cal.one.a, out.cal.one.a_sigma}, {"b", out.cal.one.b, out.cal.one.b_sigma}};
   add_known_fit(*fit, {"x"}, out);
   const auto f = std::make_shared<calibration::Axis1KnownResult>(*fit);
-  const double g = o.gravity;
+  const double g = std::abs(fit->params.a);  // residuals in g: by the fitted sensitivity
   out.residual_columns = {"res_x"};
   out.residual = [f, in, g](std::size_t i, const Eigen::Vector3d& r, double temp_c) {
     const double alpha = in[i].angle + f->orientation_error[i].x();
@@ -254,7 +258,7 @@ Outcome calibrate_2axis(const std::vector<PoseEstimate>& poses, const CalibrateO
   set_2axis(fit->params, fit->sigma, out);
   add_known_fit(*fit, {"x", "z"}, out);
   const auto f = std::make_shared<calibration::Axis2KnownResult>(*fit);
-  const double g = o.gravity;
+  const double g = std::sqrt(std::abs(fit->params.a_x * fit->params.a_z));
   out.residual_columns = {"res_x", "res_z"};
   out.residual = [f, in, g](std::size_t i, const Eigen::Vector3d& r, double temp_c) {
     const double phi = in[i].phi + f->orientation_error[i].x();
@@ -291,7 +295,7 @@ Outcome calibrate_3axis(const std::vector<PoseEstimate>& poses, const CalibrateO
   out.extra["M"] = m;
   out.extra["M_sigma"] = ms;
   const auto f = std::make_shared<calibration::Axis3KnownResult>(*fit);
-  const double g = o.gravity;
+  const double g = fit->scale.mean();
   out.residual_columns = {"res_x", "res_y", "res_z"};
   out.residual = [f, in, g](std::size_t i, const Eigen::Vector3d& r, double temp_c) {
     const Eigen::Vector3d rv = f->orientation_error[i];
@@ -308,12 +312,11 @@ Outcome calibrate_3axis(const std::vector<PoseEstimate>& poses, const CalibrateO
 }
 
 // 2-axis without table angles: the ellipse fit (alpha = 0 by convention).
-Outcome calibrate_2axis_ellipse(const std::vector<PoseEstimate>& poses, const CalibrateOptions& o) {
+Outcome calibrate_2axis_ellipse(const std::vector<PoseEstimate>& poses, const CalibrateOptions&) {
   std::vector<calibration::Axis2PoseObservation> in;
   for (const PoseEstimate& p : poses)
     in.push_back({p.mean.x(), p.mean.z(), p.mean_sigma.x(), p.mean_sigma.z(), p.samples});
   calibration::Axis2EllipseOptions options;
-  options.min_sigma = 1e-6 * o.gravity;
   std::string refusal;
   const auto fit = calibration::calibrate_axis2_ellipse(in, options, &refusal);
   if (!fit.ok()) {
@@ -325,7 +328,7 @@ Outcome calibrate_2axis_ellipse(const std::vector<PoseEstimate>& poses, const Ca
   Outcome out;
   out.cal.axes = 2;
   set_2axis(fit->params, fit->sigma, out);
-  out.cal.residual_rms = fit->residual_rms / o.gravity;
+  out.cal.residual_rms = fit->residual_rms / std::sqrt(std::abs(fit->params.a_x * fit->params.a_z));
   out.extra["frame"] =
       "alpha = 0 by convention: without table angles only beta - alpha is determined, and phi "
       "is measured from the sensor's x axis (docs/calibration.md)";
@@ -334,12 +337,13 @@ Outcome calibrate_2axis_ellipse(const std::vector<PoseEstimate>& poses, const Ca
   out.extra["covariance_scale"] = fit->covariance_scale;
   out.extra["poses_dropped"] = fit->dropped;
   out.extra["pose_residuals"] = fit->pose_residuals;
+  if (fit->dof <= 0) out.extra["held_out_norm_rms"] = nullptr;
   std::vector<double> phi_deg;
   for (double ph : fit->phi) phi_deg.push_back(ph / kDeg);
   out.extra["pose_phi_deg"] = phi_deg;
   out.dropped = fit->dropped;
   const auto f = std::make_shared<calibration::Axis2EllipseResult>(*fit);
-  const double g = o.gravity;
+  const double g = std::sqrt(std::abs(fit->params.a_x * fit->params.a_z));
   out.residual_columns = {"res_x", "res_z"};
   out.residual = [f, g](std::size_t i, const Eigen::Vector3d& r, double) {
     const Axis2Reading<double> m = axis2_reading(f->params, f->phi[i]);
@@ -426,6 +430,56 @@ void add_truth(std::vector<Row>& rows, const io::CalibrationFile& t, const Outco
   }
 }
 
+// --faces: every pose lies on one of the board's six faces (each axis up and
+// down, as PX4 and ArduPilot ask for); its known orientation is the face
+// nearest its mean in the poses' own frame (reading_frame: any unit, offset).
+void set_faces(std::vector<PoseEstimate>& poses) {
+  std::vector<Eigen::Vector3d> means;
+  for (const PoseEstimate& p : poses) means.push_back(p.mean);
+  const calibration::ReadingFrame frame = calibration::reading_frame(means, 3);
+  constexpr double kMaxOffFaceDeg = 25.0;
+  for (PoseEstimate& p : poses) {
+    const Eigen::Vector3d u = frame.to_normalised(p.mean).normalized();
+    Eigen::Index axis = 0;
+    u.cwiseAbs().maxCoeff(&axis);
+    const double off = std::acos(std::min(1.0, std::abs(u[axis]))) / kDeg;
+    if (!(off <= kMaxOffFaceDeg))
+      throw ToolError(kExitBadInput, "--faces: pose " + std::to_string(p.label) + " (t = " +
+                                         fixed(p.t_begin, 2) + " s) is " + fixed(off, 1) +
+                                         " deg from the nearest face (at most " +
+                                         fixed(kMaxOffFaceDeg, 0) +
+                                         "); --faces needs each pose on a face of the board");
+    p.known = Eigen::Vector3d::Zero();
+    p.known[axis] = u[axis] > 0.0 ? 1.0 : -1.0;
+    p.has_known = true;
+  }
+}
+
+// What the fit says about itself: held parameters, misfit, held-out error.
+std::string checks_text(const nlohmann::ordered_json& extra) {
+  std::string s;
+  if (extra.contains("fixed") && !extra["fixed"].empty()) {
+    std::string names;
+    for (const auto& n : extra["fixed"]) names += (names.empty() ? "" : ", ") + n.get<std::string>();
+    s += "  held at 0: " + names +
+         " (the poses cannot determine them; the rest is calibrated without them)\n";
+  }
+  if (extra.value("model_misfit", 0.0) > 0.0) {
+    s += "  model misfit " + fixed(extra["model_misfit"].get<double>() * 1000.0, 3) +
+         " mg per pose: the poses scatter beyond their noise; the 1 sigma values include it\n";
+  }
+  if (extra.contains("held_out_norm_rms")) {
+    if (extra["held_out_norm_rms"].is_number())
+      s += "  held out: a pose left out of the fit is predicted to " +
+           fixed(extra["held_out_norm_rms"].get<double>() * 1000.0, 3) +
+           " mg RMS in |g| (the error to expect on the next pose's norm)\n";
+    else
+      s += "  no spare poses: as many poses as parameters, so the result cannot be checked by its "
+           "own data (add poses)\n";
+  }
+  return s;
+}
+
 // The per-sample residuals of the used poses: one row per sample.
 void write_residuals(const std::string& path, const io::Recording& rec,
                      const std::vector<PoseEstimate>& poses, const Outcome& out) {
@@ -466,7 +520,7 @@ int run_calibrate(const CalibrateOptions& o) {
                     "--temperature must be auto, on or off, not '" + o.temperature + "'");
   const std::optional<io::FullScale> full_scale =
       o.full_scale.empty() ? std::nullopt : parse_full_scale(o.full_scale);
-  io::Recording rec = read_input_recording(o.input, "calibrate");
+  io::Recording rec = read_input_recording(o.input, "calibrate", o.in);
   if (!o.full_scale.empty()) rec.full_scale = full_scale;
 
   const bool fixture =
@@ -475,6 +529,13 @@ int run_calibrate(const CalibrateOptions& o) {
                                    (rec.axes() == 2 && rec.has(io::Column::kPhiDeg)) ||
                                    (rec.axes() == 3 && rec.has(io::Column::kRefX));
   std::string method = o.method;
+  if (o.faces) {
+    if (rec.axes() != 3 || fixture || (method != "auto" && method != "known-orientation"))
+      throw ToolError(kExitBadInput,
+                      rec.source + ": --faces is for a 3-axis recording without ref columns, "
+                                   "calibrated by known orientations");
+    method = "known-orientation";
+  }
   if (method == "auto") method = fixture ? "known-orientation" : "gravity-norm";
   if (method != "known-orientation" && method != "gravity-norm")
     throw ToolError(
@@ -487,7 +548,7 @@ int run_calibrate(const CalibrateOptions& o) {
                         "alone fixes neither a nor b from one axis); record on a fixture with the "
                         "angle_deg column");
   }
-  if (method == "known-orientation" && !fixture_columns_fit) {
+  if (method == "known-orientation" && !fixture_columns_fit && !o.faces) {
     throw ToolError(kExitBadInput, rec.source + ": known-orientation calibration of a " +
                                        std::to_string(rec.axes()) + "-axis recording needs the " +
                                        (rec.axes() == 1   ? "angle_deg"
@@ -497,8 +558,9 @@ int run_calibrate(const CalibrateOptions& o) {
   }
 
   std::vector<std::string> warnings;
-  const std::vector<PoseEstimate> poses = find_poses(rec, warnings);
+  std::vector<PoseEstimate> poses = find_poses(rec, warnings);
   for (const std::string& w : warnings) std::cerr << "warning: " << rec.source << ": " << w << "\n";
+  if (o.faces) set_faces(poses);
 
   Outcome out = method == "gravity-norm" ? (rec.axes() == 2 ? calibrate_2axis_ellipse(poses, o)
                                                             : calibrate_gravity_norm(poses, o))
@@ -573,6 +635,8 @@ int run_calibrate(const CalibrateOptions& o) {
                                 {"samples_used", cal.samples_used},
                                 {"glitches_dropped", rejected},
                                 {"residual_rms", cal.residual_rms}};
+    for (const char* key : {"fixed", "model_misfit", "held_out_norm_rms"})
+      if (out.extra.contains(key)) j[key] = out.extra[key];
     nlohmann::ordered_json params = nlohmann::ordered_json::object();
     for (const Row& r : rows) {
       params[r.name] = {{"value", r.value}, {"sigma", r.sigma}};
@@ -610,6 +674,7 @@ int run_calibrate(const CalibrateOptions& o) {
   }
   s << "\n  residual RMS " << fixed(cal.residual_rms * 1000.0, 3) << " mg over " << cal.poses
     << " poses\n";
+  s << checks_text(out.extra);
   if (out.extra.value("fixture_error_estimated", false)) {
     s << "  fixture error: the poses scatter beyond their noise; fitted with each pose's "
          "orientation off by "
@@ -652,6 +717,7 @@ Subcommand register_calibrate(CLI::App& parent) {
       "(1-, 2- or 3-axis), print parameters +- 1 sigma and write the calibration JSON.");
   app->add_option("--input", o->input, "recording CSV ('-' for stdin)")->required();
   app->add_option("--out", o->out, "calibration JSON to write ('-' for stdout)")->required();
+  add_input_options(app, o->in);
   app->add_option("--method", o->method,
                   "auto (known orientations when the recording has angle_deg, phi_deg or ref_* "
                   "columns), known-orientation, gravity-norm")
@@ -681,6 +747,10 @@ Subcommand register_calibrate(CLI::App& parent) {
   app->add_option("--full-scale", o->full_scale,
                   "where the readings pin (G for +-G, LOW:HIGH, or none), in their unit; poses "
                   "at it are not used. Default: the recording's '# full-scale:' comment");
+  app->add_flag("--faces", o->faces,
+                "3-axis: the poses are the board's faces (each axis up and down, as PX4 and "
+                "ArduPilot ask for): calibrate all twelve parameters by known orientations, "
+                "each pose's face taken as the one nearest its reading");
   app->add_option("--residuals", o->residuals,
                   "also write the per-sample residuals (reading - model, in g) of every sample "
                   "of the used poses, glitches included, to this CSV");

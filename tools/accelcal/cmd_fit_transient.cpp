@@ -13,6 +13,7 @@
 #include "accelcal/io/output.hpp"
 #include "accelcal/io/recording.hpp"
 #include "command.hpp"
+#include "recording_input.hpp"
 
 namespace accelcal::tool {
 namespace {
@@ -23,12 +24,12 @@ struct FitOptions {
   double from = -std::numeric_limits<double>::infinity();
   double to = std::numeric_limits<double>::infinity();
   std::string axis = "auto";
+  InputOptions in;
 };
 
 int run_fit(const FitOptions& o) {
   if (o.from >= o.to) throw ToolError(kExitBadInput, "--from must be before --to");
-  const io::Recording rec = io::read_recording(o.input);
-  for (const std::string& w : rec.warnings) std::cerr << "warning: " << w << "\n";
+  const io::Recording rec = read_input_recording(o.input, "fit-transient", o.in);
 
   // The axes of the recording, by name, as the fit's columns.
   std::vector<std::pair<std::string, const std::vector<double>*>> axes = {{"ax", &rec.ax}};
@@ -125,6 +126,7 @@ Subcommand register_fit_transient(CLI::App& parent) {
       "amplitude*exp(-damping*tau)*sin(omega*tau + phase), all axes sharing damping and omega.");
   app->add_option("--input", o->input, "recording CSV ('-' for stdin)")->required();
   app->add_option("--out", o->out, "fit JSON to write ('-' for stdout)")->required();
+  add_input_options(app, o->in);
   app->add_option("--from", o->from, "start of the segment, seconds (default: the first sample)");
   app->add_option("--to", o->to, "end of the segment, seconds (default: the last sample)");
   app->add_option("--axis", o->axis,

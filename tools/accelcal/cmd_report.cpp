@@ -32,6 +32,7 @@ struct ReportOptions {
   std::string cal;
   std::string input;
   std::string out;
+  InputOptions in;
 };
 
 std::string fixed(double v, int decimals) {
@@ -151,7 +152,7 @@ window.addEventListener('load', function () {
 
 int run_report(const ReportOptions& o) {
   const io::CalibrationFile cal = io::read_calibration(o.cal);
-  const io::Recording rec = read_input_recording(o.input, "report");
+  const io::Recording rec = read_input_recording(o.input, "report", o.in);
   require_same_axes(rec.axes(), rec.source, cal.axes, o.cal);
   if (cal.axes == 3 && std::abs(cal.three.correction.determinant()) == 0.0)
     throw ToolError(kExitBadInput, o.cal + ": the correction matrix is singular");
@@ -317,6 +318,7 @@ Subcommand register_report(CLI::App& parent) {
   app->add_option("--input", o->input, "the recording CSV it came from ('-' for stdin)")
       ->required();
   app->add_option("--out", o->out, "HTML file to write ('-' for stdout)")->required();
+  add_input_options(app, o->in);
   return {app, [o] { return run_report(*o); }};
 }
 

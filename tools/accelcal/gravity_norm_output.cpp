@@ -1,5 +1,6 @@
 #include "gravity_norm_output.hpp"
 
+#include <cmath>
 #include <vector>
 
 namespace accelcal::tool {
@@ -35,6 +36,12 @@ void set_gravity_norm(const calibration::GravityNormResult& fit, io::Calibration
   extra["covariance_scale"] = fit.covariance_scale;
   extra["poses_dropped"] = fit.dropped;
   extra["pose_residuals"] = fit.pose_residuals;
+  extra["fixed"] = fit.fixed;
+  extra["model_misfit"] = fit.misfit;
+  if (std::isfinite(fit.held_out_norm_rms))
+    extra["held_out_norm_rms"] = fit.held_out_norm_rms;
+  else
+    extra["held_out_norm_rms"] = nullptr;
 }
 
 }  // namespace accelcal::tool

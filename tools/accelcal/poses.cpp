@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
+#include "accelcal/calibration/reading_frame.hpp"
 #include "accelcal/calibration/segmentation.hpp"
 
 namespace accelcal::tool {
@@ -86,9 +88,11 @@ std::string pinned_axes(const io::Recording& rec, const calibration::RecordedPos
   return out;
 }
 
-}  // namespace
-
-std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::string>& warnings) {
+// find_poses with the settling swing pulling towards `zero` (per axis
+// column; empty: zero).
+std::vector<PoseEstimate> find_poses_pulled_to(const io::Recording& rec,
+                                               std::vector<std::string>& warnings,
+                                               const Eigen::VectorXd& zero) {
   // Row ranges to segment, with the label each pose found there gets.
   struct Span {
     std::size_t first, last;
@@ -118,6 +122,11 @@ std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::
   }
   const bool one_pose_per_span = labelled || !known_cols.empty();
 
+  // The whole recording's scale, for every span: one labelled pose alone
+  // shows neither the recording's spread nor, when quiet, its step.
+  std::optional<calibration::ReadingScale> scale;
+  if (rec.size() > 0) scale = calibration::estimate_reading_scale(readings(rec, 0, rec.size() - 1));
+
   std::vector<PoseEstimate> poses;
   std::size_t saturated_poses = 0;
   // Unlabelled poses are numbered as found, so a pose left out keeps its
@@ -134,6 +143,8 @@ std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::
     const Eigen::Map<const Eigen::VectorXd> t(
         rec.t.data() + span.first, static_cast<Eigen::Index>(span.last - span.first + 1));
     calibration::SegmentationOptions options;
+    options.reading_scale = scale;
+    options.zero_reading = zero;
     if (rec.full_scale) {
       options.clip_low = rec.full_scale->low;
       options.clip_high = rec.full_scale->high;
@@ -212,6 +223,30 @@ std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::
                        number(rec.full_scale->high) + ") and were not used");
   }
   return poses;
+}
+
+}  // namespace
+
+std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::string>& warnings) {
+  std::vector<std::string> first_warnings;
+  std::vector<PoseEstimate> poses = find_poses_pulled_to(rec, first_warnings, {});
+  // A swing pulls a reading towards the reading at zero g: the centre of the
+  // poses' sphere, not 0 (raw counts sit around 32768). Where a swing was
+  // fitted, the poses are found again with that centre (docs/calibration.md).
+  const bool swings = std::any_of(poses.begin(), poses.end(),
+                                  [](const PoseEstimate& p) { return p.transient_fitted; });
+  std::vector<Eigen::Vector3d> means;
+  for (const PoseEstimate& p : poses) means.push_back(p.mean);
+  const calibration::ReadingFrame frame = calibration::reading_frame(means, rec.axes());
+  if (!swings || rec.axes() == 1 || !frame.fitted) {
+    warnings.insert(warnings.end(), first_warnings.begin(), first_warnings.end());
+    return poses;
+  }
+  Eigen::VectorXd zero(rec.axes());
+  zero[0] = frame.centre.x();
+  if (rec.axes() == 2) zero[1] = frame.centre.z();
+  if (rec.axes() == 3) zero.tail<2>() = frame.centre.tail<2>();
+  return find_poses_pulled_to(rec, warnings, zero);
 }
 
 }  // namespace accelcal::tool

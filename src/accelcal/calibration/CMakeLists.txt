@@ -5,6 +5,7 @@ accelcal_add_host_library(
   SOURCES transient_fit.cpp
           segmentation.cpp
           solver.cpp
+          reading_frame.cpp
           gravity_norm.cpp
           known_orientation.cpp
           axis2_ellipse.cpp
@@ -13,6 +14,7 @@ accelcal_add_host_library(
   HEADERS transient_fit.hpp
           segmentation.hpp
           solver.hpp
+          reading_frame.hpp
           gravity_norm.hpp
           known_orientation.hpp
           axis2_ellipse.hpp

@@ -1,5 +1,7 @@
 #include "accelcal/calibration/axis2_ellipse.hpp"
 
+#include "accelcal/calibration/reading_frame.hpp"
+
 #include "accelcal/calibration/impl/ceres_solve.hpp"
 
 #include <ceres/ceres.h>
@@ -642,10 +644,16 @@ Result<Axis2EllipseResult> calibrate_axis2_ellipse(const std::vector<Axis2PoseOb
     }
   }
   const std::size_t n = poses.size();
+  // Centred on the poses' circle, so no offset of the readings reaches the
+  // algebraic fit; the centre goes back into b_x, b_z at the end.
+  std::vector<Eigen::Vector3d> means;
+  for (const Axis2PoseObservation& o : poses) means.emplace_back(o.x, 0.0, o.z);
+  const ReadingFrame frame = reading_frame(means, 2);
+  const double floor = options.min_sigma * frame.scale;
   std::vector<Pose> raw(n);
   for (std::size_t i = 0; i < n; ++i) {
-    raw[i] = {poses[i].x, poses[i].z, std::max(options.min_sigma, poses[i].x_sigma),
-              std::max(options.min_sigma, poses[i].z_sigma)};
+    raw[i] = {poses[i].x - frame.centre.x(), poses[i].z - frame.centre.z(),
+              std::max(floor, poses[i].x_sigma), std::max(floor, poses[i].z_sigma)};
   }
 
   // 0. Too few poses for a conic: say so, with angles from a circle through
@@ -853,7 +861,8 @@ Result<Axis2EllipseResult> calibrate_axis2_ellipse(const std::vector<Axis2PoseOb
   to_unit << unit, unit, unit, unit, 1.0;
   res.covariance = res.covariance_scale * (to_unit.asDiagonal() * cov_n * to_unit.asDiagonal());
   const Vec5 sd = res.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
-  res.params = {unit * p.v[0], unit * p.v[1], 0.0, unit * p.v[2], unit * p.v[3], p.v[4]};
+  res.params = {unit * p.v[0], unit * p.v[1] + frame.centre.x(), 0.0,
+                unit * p.v[2], unit * p.v[3] + frame.centre.z(), p.v[4]};
   res.sigma = {sd[0], sd[1], 0.0, sd[2], sd[3], sd[4]};
 
   // 6. Precision: σ relative to the sensitivity (and β's in rad) within

@@ -71,8 +71,8 @@ struct Axis2EllipseOptions {
   double outlier_k = 5.0;
   /// Huber loss threshold of the final solve, in s (see outlier_k).
   double huber_k = 3.0;
-  /// Floor of a pose's σ, in the readings' unit (noiseless or quantised data
-  /// report σ = 0).
+  /// Floor of a pose's σ, as a fraction of the poses' radius (the
+  /// sensitivity; noiseless data report σ = 0).
   double min_sigma = 1e-6;
   CovarianceScaling covariance_scaling = CovarianceScaling::kAuto;
   int max_iterations = 100;

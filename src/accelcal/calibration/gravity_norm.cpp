@@ -2,6 +2,7 @@
 
 #include "accelcal/calibration/impl/ceres_solve.hpp"
 #include "accelcal/calibration/pose_guidance.hpp"
+#include "accelcal/calibration/reading_frame.hpp"
 
 #include <ceres/ceres.h>
 #include <ceres/jet.h>
@@ -32,15 +33,57 @@ using Row9 = Eigen::Matrix<double, 1, 9>;
 // Everything inside works in units of gravity (readings / g), so the 9
 // parameters are all O(1) whatever the readings' unit. c holds the upper
 // triangle of C row by row: C00, C01, C02, C11, C12, C22.
+// Skews held at 0 (the poses cannot determine them): held ones are not
+// parameters of the solve; the entries of C they fix are functions of the rest.
+struct Held {
+  bool xy = false, xz = false, yz = false;
+  int count() const { return int(xy) + int(xz) + int(yz); }
+};
+
+// C's entries with the held skews at exactly 0. With M = C⁻¹: skew_yz = 0 ⇔
+// c12 = 0; skew_xz = 0 ⇔ c02 = c01·c12/c11; skew_xy = 0 ⇔
+// c01 = c02·c11·c12/(c22² + c12²); both of the last two ⇔ c01 = c02 = 0.
+template <typename T>
+void effective_c(const T* c, const Held& h, T* e) {
+  for (int k = 0; k < 6; ++k) e[k] = c[k];
+  if (h.yz) e[4] = T(0.0);
+  if (h.xy && h.xz) {
+    e[1] = T(0.0);
+    e[2] = T(0.0);
+  } else if (h.xz) {
+    e[2] = e[1] * e[4] / e[3];
+  } else if (h.xy) {
+    e[1] = e[2] * e[3] * e[4] / (e[5] * e[5] + e[4] * e[4]);
+  }
+}
+
+// The entries of c that a held skew takes out of the solve.
+std::vector<int> held_entries(const Held& h) {
+  std::vector<int> out;
+  if (h.xy) out.push_back(1);
+  if (h.xz) out.push_back(2);
+  if (h.yz) out.push_back(4);
+  return out;
+}
+
 struct Params {
   double b[3] = {0.0, 0.0, 0.0};
   double c[6] = {1.0, 0.0, 0.0, 1.0, 0.0, 1.0};
   double k[3] = {0.0, 0.0, 0.0};  // bias drift per °C (0 unless fitted)
+  Held held;
 
   Eigen::Matrix3d C() const {
+    double e[6];
+    effective_c(c, held, e);
     Eigen::Matrix3d m;
-    m << c[0], c[1], c[2], 0.0, c[3], c[4], 0.0, 0.0, c[5];
+    m << e[0], e[1], e[2], 0.0, e[3], e[4], 0.0, 0.0, e[5];
     return m;
+  }
+  // Writes the held entries' values into c (after a solve).
+  void settle() {
+    double e[6];
+    effective_c(c, held, e);
+    for (int i = 0; i < 6; ++i) c[i] = e[i];
   }
   Eigen::Vector3d bias() const { return {b[0], b[1], b[2]}; }
   Eigen::Vector3d drift() const { return {k[0], k[1], k[2]}; }
@@ -65,7 +108,20 @@ double radial_sigma(const Params& p, const PoseObservation& o, double floor) {
   return std::max(floor, g.cwiseProduct(o.mean_sigma).norm());
 }
 
-// d(‖C(r − b)‖ − 1)/d(b, c), analytic.
+// d(effective c)/d(c), 6×6: the identity unless skews are held (then a held
+// entry's column is 0 and its row depends on the free entries).
+Eigen::Matrix<double, 6, 6> effective_jacobian(const Params& p) {
+  using J = ceres::Jet<double, 6>;
+  J c[6], e[6];
+  for (int k = 0; k < 6; ++k) c[k] = J(p.c[k], k);
+  effective_c(c, p.held, e);
+  Eigen::Matrix<double, 6, 6> m;
+  for (int k = 0; k < 6; ++k) m.row(k) = e[k].v.transpose();
+  for (int k : held_entries(p.held)) m.col(k).setZero();
+  return m;
+}
+
+// d(‖C(r − b)‖ − 1)/d(b, c), analytic (through the held skews' constraints).
 Row9 jacobian_row(const Params& p, const Eigen::Vector3d& r) {
   const Eigen::Matrix3d c = p.C();
   const Eigen::Vector3d d = r - p.bias();
@@ -73,17 +129,21 @@ Row9 jacobian_row(const Params& p, const Eigen::Vector3d& r) {
   const Eigen::Vector3d n = v / v.norm();
   Row9 j;
   j.head<3>() = -(c.transpose() * n).transpose();
-  for (int k = 0; k < 6; ++k) j[3 + k] = n[kCRow[k]] * d[kCCol[k]];
+  Eigen::Matrix<double, 1, 6> jc;
+  for (int k = 0; k < 6; ++k) jc[k] = n[kCRow[k]] * d[kCCol[k]];
+  j.tail<6>() = p.held.count() > 0 ? Eigen::Matrix<double, 1, 6>(jc * effective_jacobian(p)) : jc;
   return j;
 }
 
 // Residual of one pose for Ceres: (‖C(r − b)‖ − 1) / σ.
 struct NormResidual {
-  NormResidual(const Eigen::Vector3d& r, double dt, double sigma)
-      : r_(r), dt_(dt), inv_sigma_(1.0 / sigma) {}
+  NormResidual(const Eigen::Vector3d& r, double dt, double sigma, Held held)
+      : r_(r), dt_(dt), inv_sigma_(1.0 / sigma), held_(held) {}
 
   template <typename T>
-  bool operator()(const T* b, const T* c, const T* k, T* residual) const {
+  bool operator()(const T* b, const T* c_free, const T* k, T* residual) const {
+    T c[6];
+    effective_c(c_free, held_, c);
     const T d0 = T(r_[0]) - b[0] - k[0] * T(dt_);
     const T d1 = T(r_[1]) - b[1] - k[1] * T(dt_);
     const T d2 = T(r_[2]) - b[2] - k[2] * T(dt_);
@@ -99,6 +159,7 @@ struct NormResidual {
   Eigen::Vector3d r_;
   double dt_;  // temperature − reference, °C
   double inv_sigma_;
+  Held held_;
 };
 
 // The rotation-invariant parameters (bias, scale, skew) from (b, c). M = C⁻¹
@@ -131,7 +192,9 @@ void derived_with_jacobian(const Params& p, Vec9* value, Mat9* g) {
   using J = ceres::Jet<double, kP>;
   J b[3], c[6], out[kP];
   for (int i = 0; i < 3; ++i) b[i] = J(p.b[i], i);
-  for (int i = 0; i < 6; ++i) c[i] = J(p.c[i], 3 + i);
+  J free[6];
+  for (int i = 0; i < 6; ++i) free[i] = J(p.c[i], 3 + i);
+  effective_c(free, p.held, c);
   derived(b, c, out);
   for (int i = 0; i < kP; ++i) {
     (*value)[i] = out[i].a;
@@ -327,7 +390,9 @@ bool diagnose(const Params& p, const std::vector<Eigen::Vector3d>& r, double sig
       diag->worst_determined.push_back(kGravityNormParamNames[static_cast<std::size_t>(i)]);
     }
   }
-  const bool determined = diag->worst_determined.empty() && r.size() >= kGravityNormParams;
+  const bool determined =
+      diag->worst_determined.empty() &&
+      r.size() >= kGravityNormParams - static_cast<std::size_t>(p.held.count());
   if (diag->worst_determined.empty()) {
     for (std::size_t k = 0; k < 3; ++k) {
       diag->worst_determined.push_back(kGravityNormParamNames[static_cast<std::size_t>(order[k])]);
@@ -350,7 +415,7 @@ bool diagnose(const Params& p, const std::vector<Eigen::Vector3d>& r, double sig
     sum += u.back();
   }
   std::string layout;
-  if (r.size() < kGravityNormParams) {
+  if (r.size() < kGravityNormParams - static_cast<std::size_t>(p.held.count())) {
     layout = std::to_string(r.size()) +
              " poses: at least 9 are needed for the 9 parameters, 12 or more recommended";
   } else {
@@ -409,12 +474,18 @@ std::unique_ptr<Fit> solve(const Params& start, const std::vector<Eigen::Vector3
   fit->problem = std::make_unique<ceres::Problem>(po);
   for (std::size_t i = 0; i < r.size(); ++i) {
     fit->problem->AddResidualBlock(new ceres::AutoDiffCostFunction<NormResidual, 1, 3, 6, 3>(
-                                       new NormResidual(r[i], dt[i], sigma[i])),
+                                       new NormResidual(r[i], dt[i], sigma[i], start.held)),
                                    fit->loss.get(), fit->p.b, fit->p.c, fit->p.k);
   }
+  if (start.held.count() > 0 && !r.empty())
+    fit->problem->SetManifold(fit->p.c, new ceres::SubsetManifold(6, held_entries(start.held)));
   if (!fit_temperature && !r.empty()) fit->problem->SetParameterBlockConstant(fit->p.k);
   ceres::Solver::Summary summary;
-  fit->converged = impl::solve_quietly(fit->problem.get(), max_iterations, 1e-14, &summary);
+  fit->converged = impl::solve_quietly(fit->problem.get(), max_iterations, 1e-14, &summary) ||
+                   // A Huber loss is convex: out of iterations, LM is dithering
+                   // at the loss's kink next to the unique minimum.
+                   (loss == Loss::kHuber && summary.IsSolutionUsable() &&
+                    summary.termination_type == ceres::NO_CONVERGENCE);
   return fit;
 }
 
@@ -475,6 +546,87 @@ bool lmeds_start(const std::vector<PoseObservation>& obs, const std::vector<Eige
   return std::isfinite(best_score);
 }
 
+// The skews held at 0, by name.
+std::vector<std::string> held_names(const Held& h) {
+  std::vector<std::string> out;
+  if (h.xy) out.emplace_back("skew_xy");
+  if (h.xz) out.emplace_back("skew_xz");
+  if (h.yz) out.emplace_back("skew_yz");
+  return out;
+}
+
+// When the only undetermined parameters are skews, holds them at 0 (in `p`)
+// and diagnoses again: true when the rest is then determined. All three are
+// tried when holding the named ones is not enough (six faces leave all three
+// free, and their weakness leaks into the names). A bias or a scale that is
+// still undetermined is a refusal.
+bool hold_undetermined_skews(const std::vector<Eigen::Vector3d>& r, double sigma,
+                             const GravityNormOptions& options, Params* p,
+                             GravityNormDiagnostics* diag) {
+  const GravityNormDiagnostics before = *diag;
+  Held named;
+  for (const std::string& w : diag->worst_determined) {
+    named.xy = named.xy || w == "skew_xy";
+    named.xz = named.xz || w == "skew_xz";
+    named.yz = named.yz || w == "skew_yz";
+  }
+  Held all;
+  all.xy = all.xz = all.yz = true;
+  // Only a skew the poses do not feel may be held: holding it then moves no
+  // other parameter. A skew between axes i and j changes a pose's norm by
+  // about u_i·u_j per rad; every pose must keep that below kMaxFelt.
+  constexpr double kMaxFelt = 0.1;
+  double felt[3] = {0.0, 0.0, 0.0};  // xy, xz, yz
+  // (The directions by C's diagonal alone: the couplings in question are
+  // the undetermined part of C, and may be anything.)
+  const Eigen::Vector3d d = p->C().diagonal();
+  for (const Eigen::Vector3d& x : r) {
+    const Eigen::Vector3d u = d.cwiseProduct(x - p->bias()).normalized();
+    felt[0] = std::max(felt[0], std::abs(u.x() * u.y()));
+    felt[1] = std::max(felt[1], std::abs(u.x() * u.z()));
+    felt[2] = std::max(felt[2], std::abs(u.y() * u.z()));
+  }
+  // The named skews that may be held, then every skew that may.
+  const auto only_unfelt = [&](Held h) {
+    h.xy = h.xy && !(felt[0] > kMaxFelt);
+    h.xz = h.xz && !(felt[1] > kMaxFelt);
+    h.yz = h.yz && !(felt[2] > kMaxFelt);
+    return h;
+  };
+  for (const Held& h : {only_unfelt(named), only_unfelt(all)}) {
+    if (h.count() == 0) continue;
+    Params trial = *p;
+    trial.held = h;
+    if (diagnose(trial, r, sigma, options, false, diag)) {
+      *p = trial;
+      return true;
+    }
+  }
+  *diag = before;
+  return false;
+}
+
+// RMS over the used poses of the norm error each would have under a fit
+// without it (linearised, docs/calibration.md); NaN without spare poses.
+double held_out_rms(const Params& p, const std::vector<Eigen::Vector3d>& r,
+                    const std::vector<double>& dt, const std::vector<double>& sigma,
+                    bool fit_temperature) {
+  const auto m = static_cast<Eigen::Index>(r.size());
+  Eigen::MatrixXd j(m, fit_temperature ? 12 : 9);
+  std::vector<double> e(r.size());
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const Row9 row = jacobian_row(p, r[kk]);
+    j.row(k).head<9>() = row / sigma[kk];
+    if (fit_temperature) j.row(k).tail<3>() = row.head<3>() * dt[kk] / sigma[kk];
+    e[kk] = pose_error(p, r[kk]);
+  }
+  const std::vector<double> loo = held_out_residuals(j, e);
+  double ss = 0.0;
+  for (double x : loo) ss += x * x;
+  return std::sqrt(ss / static_cast<double>(loo.size()));
+}
+
 }  // namespace
 
 Axis3Params<double> GravityNormResult::params() const {
@@ -484,11 +636,14 @@ Axis3Params<double> GravityNormResult::params() const {
   return p;
 }
 
-Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservation>& poses,
-                                                 const GravityNormOptions& options,
-                                                 GravityNormDiagnostics* diagnostics) {
-  const double g = options.gravity;
-  if (!(g > 0.0) || !std::isfinite(g)) {
+namespace {
+
+// The whole calibration, with `preset` skews held from the start (none: they
+// are held where the poses turn out not to determine them).
+Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
+                                    const GravityNormOptions& options,
+                                    GravityNormDiagnostics* diagnostics, Held preset) {
+  if (!(options.gravity > 0.0) || !std::isfinite(options.gravity)) {
     return Status(StatusCode::kInvalidArgument, "gravity-norm: gravity must be finite and > 0");
   }
   if (!(options.outlier_k > 0.0) || !(options.cauchy_scale > 0.0) || !(options.huber_k > 0.0) ||
@@ -509,10 +664,16 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   }
   if (poses.empty()) return Status(StatusCode::kRankDeficient, "gravity-norm: no poses");
 
-  // Normalise to units of gravity.
+  // Solve in the poses' own frame (centre and radius of their sphere), so
+  // neither the readings' unit nor their offset reaches the solver; g below
+  // is that radius, and the centre is added back to the bias at the end.
+  std::vector<Eigen::Vector3d> means(poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) means[i] = poses[i].mean;
+  const ReadingFrame frame = reading_frame(means, 3);
+  const double g = frame.scale;
   std::vector<PoseObservation> obs(poses);
   for (PoseObservation& o : obs) {
-    o.mean /= g;
+    o.mean = frame.to_normalised(o.mean);
     o.mean_sigma /= g;
   }
   const std::size_t n = obs.size();
@@ -530,7 +691,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
     return Status(StatusCode::kInvalidArgument,
                   "gravity-norm: temperature terms need every pose's temperature");
   }
-  const int np = kP + (fit_t ? 3 : 0);  // parameters solved
+  int np = kP + (fit_t ? 3 : 0);  // parameters solved (fewer once skews are held)
   const auto corrected = [&](const Params& at, const std::vector<std::size_t>& idx) {
     std::vector<Eigen::Vector3d> out(idx.size());
     for (std::size_t k = 0; k < idx.size(); ++k) out[k] = r[idx[k]] - at.drift() * dt[idx[k]];
@@ -596,14 +757,20 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
       }
     }
   }
-  if (!diagnose(start, r, typical_sigma(start), options, false, &diag)) {
-    if (n < kGravityNormParams) {
+  start.held = preset;
+  if (!diagnose(start, r, typical_sigma(start), options, false, &diag) &&
+      (preset.count() > 0 ||
+       !hold_undetermined_skews(r, typical_sigma(start), options, &start, &diag))) {
+    if (n < kGravityNormParams - 3) {
       return fail(Status(StatusCode::kRankDeficient,
-                         "gravity-norm: fewer than 9 poses (9 needed, 12 or more recommended)"));
+                         "gravity-norm: fewer than 6 poses (9 needed, 12 or more recommended)"));
     }
     return fail(Status(StatusCode::kRankDeficient,
                        "gravity-norm: the poses leave parameters undetermined"));
   }
+  np -= start.held.count();
+  const std::size_t min_poses = kGravityNormParams - static_cast<std::size_t>(start.held.count());
+  double tau = 0.0;  // the model's misfit, an excess σ per pose (g)
 
   // 2. Robust solve on all poses: Huber (convex) from the algebraic start,
   // then Cauchy (which all but ignores a pose far off); drop the poses that
@@ -611,7 +778,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   const auto sigmas = [&](const Params& p, const std::vector<std::size_t>& idx) {
     std::vector<double> s(idx.size());
     for (std::size_t k = 0; k < idx.size(); ++k) {
-      s[k] = radial_sigma(p, obs[idx[k]], options.min_sigma);
+      s[k] = std::hypot(radial_sigma(p, obs[idx[k]], options.min_sigma), tau);
     }
     return s;
   };
@@ -628,25 +795,56 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   std::vector<std::size_t> used(n);
   std::iota(used.begin(), used.end(), std::size_t{0});
   Params current = start;
-  {
-    std::unique_ptr<Fit> f = solve(current, r, dt, sigmas(current, used), Loss::kHuber, 1.0,
+  // The robust misfit at `at` over the used poses (the Cauchy loss must see
+  // the residuals' real spread, not only the poses' noise).
+  const auto robust_misfit = [&](const Params& at) {
+    // A median says little about the spread with few spare poses: then the
+    // poses' own σ, scaled by the robust scatter, judge as before.
+    constexpr int kMinSpare = 8;
+    if (static_cast<int>(used.size()) - np < kMinSpare) return 0.0;
+    const std::vector<Eigen::Vector3d> rc = corrected(at, used);
+    std::vector<double> e(used.size());
+    for (std::size_t k = 0; k < used.size(); ++k) e[k] = pose_error(at, rc[k]);
+    tau = 0.0;
+    return misfit_sigma(e, sigmas(at, used), np, true);
+  };
+  // Huber from the start, the misfit re-estimated between solves: the first,
+  // L1-like solve interpolates some poses, so its residuals alone understate
+  // the misfit (docs/calibration.md, "The model's misfit").
+  for (int it = 0; it < 4; ++it) {
+    std::unique_ptr<Fit> f = solve(current, r, dt, sigmas(current, used), Loss::kHuber, 2.0,
                                    options.max_iterations, fit_t);
     if (f->converged) current = f->p;
+    const double before = tau;
+    tau = robust_misfit(current);
+    if (!(std::abs(tau - before) > 0.05 * tau)) break;
   }
+  // The floor of the misfit while outliers are sought: a redescending loss can
+  // fit a subset of the poses closer than the misfit allows.
+  const double tau_start = tau;
   std::vector<std::size_t> dropped;
   for (int round = 0; round < 3; ++round) {
+    tau = std::max(tau_start, robust_misfit(current));
     const std::vector<double> s = sigmas(current, used);
-    std::unique_ptr<Fit> f = solve(current, subset(used), subset_dt(used), s, Loss::kCauchy,
-                                   options.cauchy_scale, options.max_iterations, fit_t);
+    // A redescending loss where the scale is known (the poses' own σ); a
+    // convex one where it is estimated (the misfit), which a redescending
+    // loss would shrink by fitting a subset of the poses.
+    const bool known_scale = tau_start == 0.0;
+    std::unique_ptr<Fit> f =
+        solve(current, subset(used), subset_dt(used), s, known_scale ? Loss::kCauchy : Loss::kHuber,
+              known_scale ? options.cauchy_scale : 2.0, options.max_iterations, fit_t);
     if (!f->converged)
       return fail(Status(StatusCode::kNotConverged, "gravity-norm: no convergence"));
     current = f->p;
-    const std::vector<double> s2 = sigmas(current, used);
-    std::vector<double> z(used.size());
+    // A pose is an outlier against the robust spread of the residuals: the
+    // poses' σ widened by the misfit their median says the model has.
     const std::vector<Eigen::Vector3d> rc = corrected(current, used);
-    for (std::size_t k = 0; k < used.size(); ++k) z[k] = pose_error(current, rc[k]) / s2[k];
-    // Robust scatter of the normalised residuals, corrected for the
-    // parameters fitted; never below 1 (the σ are taken as a floor).
+    std::vector<double> e(used.size()), z(used.size());
+    for (std::size_t k = 0; k < used.size(); ++k) e[k] = pose_error(current, rc[k]);
+    tau = 0.0;
+    tau = std::max(tau_start, misfit_sigma(e, sigmas(current, used), np, true));
+    const std::vector<double> s2 = sigmas(current, used);
+    for (std::size_t k = 0; k < used.size(); ++k) z[k] = e[k] / s2[k];
     const double scatter = robust_scatter(z, np);
     std::vector<std::size_t> keep;
     for (std::size_t k = 0; k < used.size(); ++k) {
@@ -658,7 +856,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
     }
     if (keep.size() == used.size()) break;
     used = std::move(keep);
-    if (used.size() < kGravityNormParams) break;
+    if (used.size() < min_poses) break;
   }
   std::sort(dropped.begin(), dropped.end());
   if (3 * dropped.size() > n) {
@@ -666,27 +864,52 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
     return fail(Status(StatusCode::kNotConverged,
                        "gravity-norm: more than a third of the poses are outliers"));
   }
-  if (used.size() < kGravityNormParams) {
+  if (used.size() < min_poses) {
     diagnose(current, corrected(current, used), typical_sigma(current), options, false, &diag);
     return fail(Status(StatusCode::kRankDeficient,
-                       "gravity-norm: fewer than 9 poses left after dropping outliers"));
+                       "gravity-norm: too few poses left after dropping outliers"));
   }
 
-  // 3. Final solve on the kept poses, σ at the robust solution, Huber loss
-  // (quadratic for every pose that fits, so the covariance is the plain one).
+  // 3. Final solve on the kept poses, Huber loss (quadratic for every pose
+  // that fits, so the covariance is the plain one), with σ at the robust
+  // solution widened by the misfit: re-estimated from all kept residuals
+  // (χ² = dof) when the poses' own σ fail the χ² test, and solved again.
   const std::vector<Eigen::Vector3d> ru = subset(used);
-  std::vector<double> su = sigmas(current, used);
-  double scatter = 1.0;
-  {
-    std::vector<double> z(used.size());
-    const std::vector<Eigen::Vector3d> rc = corrected(current, used);
-    for (std::size_t k = 0; k < used.size(); ++k) z[k] = pose_error(current, rc[k]) / su[k];
-    scatter = robust_scatter(z, np);
+  std::vector<double> su;
+  std::unique_ptr<Fit> fit;
+  for (int pass = 0; pass < 3; ++pass) {
+    const Params& at = pass == 0 ? current : fit->p;
+    const std::vector<Eigen::Vector3d> rc = corrected(at, used);
+    std::vector<double> e(used.size()), z(used.size());
+    for (std::size_t k = 0; k < used.size(); ++k) e[k] = pose_error(at, rc[k]);
+    tau = 0.0;
+    su = sigmas(at, used);
+    double chi2 = 0.0;
+    for (std::size_t k = 0; k < used.size(); ++k) chi2 += (e[k] / su[k]) * (e[k] / su[k]);
+    const int dof = static_cast<int>(used.size()) - np;
+    const bool misfit = dof > 0 && chi2 > chi2_quantile_99(static_cast<double>(dof));
+    if (pass > 0 && !misfit) break;
+    if (misfit) tau = misfit_sigma(e, su, np, false);
+    su = sigmas(at, used);
+    for (std::size_t k = 0; k < used.size(); ++k) z[k] = e[k] / su[k];
+    const double scatter = robust_scatter(z, np);
+    const Params from = at;
+    fit = solve(from, ru, subset_dt(used), su, Loss::kHuber, options.huber_k * scatter,
+                options.max_iterations, fit_t);
+    if (!fit->converged)
+      return fail(Status(StatusCode::kNotConverged, "gravity-norm: no convergence"));
+    if (!misfit) break;
   }
-  std::unique_ptr<Fit> fit = solve(current, ru, subset_dt(used), su, Loss::kHuber,
-                                   options.huber_k * scatter, options.max_iterations, fit_t);
-  if (!fit->converged)
-    return fail(Status(StatusCode::kNotConverged, "gravity-norm: no convergence"));
+  // A misfit of several percent of g is not a sensor's nonlinearity: the
+  // poses are not one sensor on one sphere (most of them moved, or mixed units).
+  constexpr double kMaxMisfit = 0.05;
+  if (tau > kMaxMisfit) {
+    diag.message = "gravity-norm: the poses scatter by " + std::to_string(tau * 1e3) +
+                   " mg beyond their noise: not one sensor on one sphere (did most poses move?)";
+    return fail(Status(StatusCode::kNotConverged,
+                       "gravity-norm: the poses are inconsistent with one another"));
+  }
+  fit->p.settle();
   make_diagonal_positive(&fit->p);
   const Params& p = fit->p;
 
@@ -695,6 +918,11 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   // separable from the bias (temperatures not tied to the orientations).
   const std::vector<Eigen::Vector3d> ruc = corrected(p, used);
   if (!diagnose(p, ruc, typical_sigma(p), options, true, &diag)) {
+    // The start may look better determined than the solution: hold there.
+    Params q = p;
+    if (preset.count() == 0 && p.held.count() == 0 &&
+        hold_undetermined_skews(ruc, typical_sigma(p), options, &q, &diag))
+      return calibrate(poses, options, diagnostics, q.held);
     return fail(Status(StatusCode::kRankDeficient,
                        "gravity-norm: the poses leave parameters undetermined"));
   }
@@ -734,7 +962,8 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
     diag.message = "gravity-norm: the covariance is singular";
     return fail(Status(StatusCode::kRankDeficient, "gravity-norm: covariance is singular"));
   }
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cov_rm(np, np);
+  const int ambient = kP + (fit_t ? 3 : 0);  // held entries included, at 0 variance
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cov_rm(ambient, ambient);
   if (!cov.GetCovarianceMatrix(solved, cov_rm.data())) {
     return fail(Status(StatusCode::kInternal, "gravity-norm: covariance block missing"));
   }
@@ -769,7 +998,10 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   // 6. Back to the readings' unit and to the reported parameters.
   Vec9 unit;
   unit << g, g, g, 1.0 / g, 1.0 / g, 1.0 / g, 1.0 / g, 1.0 / g, 1.0 / g;
-  res.covariance = unit.asDiagonal() * cov_n * unit.asDiagonal();
+  // (b, C) as reported: the held entries of C follow the free ones.
+  Mat9 e_jac = Mat9::Identity();
+  e_jac.bottomRightCorner<6, 6>() = effective_jacobian(p);
+  res.covariance = unit.asDiagonal() * (e_jac * cov_n * e_jac.transpose()) * unit.asDiagonal();
   Vec9 value;
   Mat9 gd;
   derived_with_jacobian(p, &value, &gd);
@@ -779,7 +1011,7 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
       dunit.asDiagonal() * (gd * cov_n * gd.transpose()) * dunit.asDiagonal();
   const Vec9 dval = dunit.cwiseProduct(value);
   const Vec9 dsig = res.parameter_covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
-  res.bias = dval.segment<3>(0);
+  res.bias = dval.segment<3>(0) + frame.centre;
   res.scale = dval.segment<3>(3);
   res.skew = dval.segment<3>(6);
   res.bias_sigma = dsig.segment<3>(0);
@@ -800,9 +1032,26 @@ Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservati
   res.dropped = std::move(dropped);
   res.poses_used = used.size();
   for (std::size_t i : used) res.samples_used += obs[i].samples;
+  res.misfit = tau;
+  res.held_out_norm_rms = held_out_rms(p, ruc, subset_dt(used), su, fit_t);
+  res.fixed = held_names(p.held);
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::string name = kGravityNormParamNames[6 + k];
+    if (std::find(res.fixed.begin(), res.fixed.end(), name) == res.fixed.end()) continue;
+    res.skew[static_cast<Eigen::Index>(k)] = 0.0;
+    res.skew_sigma[static_cast<Eigen::Index>(k)] = 0.0;
+  }
   res.diagnostics = diag;
   if (diagnostics != nullptr) *diagnostics = diag;
   return res;
+}
+
+}  // namespace
+
+Result<GravityNormResult> calibrate_gravity_norm(const std::vector<PoseObservation>& poses,
+                                                 const GravityNormOptions& options,
+                                                 GravityNormDiagnostics* diagnostics) {
+  return calibrate(poses, options, diagnostics, Held{});
 }
 
 }  // namespace accelcal::calibration

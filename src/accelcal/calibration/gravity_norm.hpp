@@ -121,6 +121,17 @@ struct GravityNormResult {
   /// The bias drift (readings' unit per °C); `bias` is the bias at
   /// temperature.reference_c (the used poses' mean) when it is fitted.
   TemperatureTerms temperature;
+  /// The model's misfit, in g: the excess σ per pose, beyond its own noise,
+  /// that the residuals call for (0 when the poses' σ explain them; the
+  /// covariance includes it).
+  double misfit = 0.0;
+  /// Leave-one-pose-out RMS of ‖C(r − b)‖ − g, in g: each used pose's norm
+  /// error under the fit without it (linearised). NaN when the poses leave
+  /// no degrees of freedom: the result cannot be checked by its own data.
+  double held_out_norm_rms = std::numeric_limits<double>::quiet_NaN();
+  /// Parameters the poses cannot determine, held at 0 (skew_xy, skew_xz,
+  /// skew_yz); their skew and skew_sigma are 0.
+  std::vector<std::string> fixed;
   GravityNormDiagnostics diagnostics;
 
   /// The forward model r = M·u + b (M = correction⁻¹) in the convention frame.

@@ -1,5 +1,7 @@
 #include "accelcal/calibration/known_orientation.hpp"
 
+#include "accelcal/calibration/reading_frame.hpp"
+
 #include <ceres/ceres.h>
 #include <ceres/jet.h>
 #include <ceres/rotation.h>
@@ -460,9 +462,10 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
                 std::string(buf) + " leave " + join(diag.worst_determined) + " undetermined (" +
                     Model::advice() + "); add poses with " + join(diag.suggested_orientations));
   };
-  if (static_cast<int>(n * Model::kD) <= params) {
-    // Too few equations: the geometry may be fine, the count is not.
-    const int need = params / Model::kD + 1;
+  if (static_cast<int>(n * Model::kD) < params) {
+    // Too few equations: the geometry may be fine, the count is not. (As
+    // many as parameters is an exact solve: calibrated, but unchecked.)
+    const int need = (params + Model::kD - 1) / Model::kD;
     return fail(StatusCode::kRankDeficient, "known-orientation: too few poses",
                 std::to_string(n) + " poses give " + std::to_string(n * Model::kD) +
                     " equations for " + std::to_string(params) + " parameters; at least " +
@@ -496,7 +499,7 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
     }
     if (keep.size() == used.size()) break;
     used = std::move(keep);
-    if (static_cast<int>(used.size() * Model::kD) <= params) break;
+    if (static_cast<int>(used.size() * Model::kD) < params) break;
     cur = solve<Model>(*cur, d, used, Loss::kCauchy, set.cauchy_scale, set);
     if (!cur->converged)
       return fail(StatusCode::kNotConverged, "known-orientation: no convergence", "no convergence");
@@ -507,7 +510,7 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
                 "more than a third of the poses disagree with the rest (is the fixture's angle "
                 "column right?)");
   }
-  if (static_cast<int>(used.size() * Model::kD) <= params ||
+  if (static_cast<int>(used.size() * Model::kD) < params ||
       !diagnose<Model>(cur->p.data(), d, used, set, false, &diag)) {
     return refuse(used);
   }
@@ -710,7 +713,13 @@ Result<Axis1KnownResult> calibrate_axis1_known(const std::vector<KnownPose1>& po
                                                KnownOrientationDiagnostics* diagnostics) {
   const char* what = "1-axis known-orientation";
   if (Status st = check_options(options); !st.ok()) return st;
-  const double g = options.gravity;
+  std::vector<double> angles, values;
+  for (const KnownPose1& p : poses) {
+    angles.push_back(p.angle);
+    values.push_back(p.mean);
+  }
+  const ReadingFrame frame = reading_frame_axis1(angles, values);
+  const double g = frame.scale;
   std::vector<PoseData> d(poses.size());
   std::vector<double> temps(poses.size());
   for (std::size_t i = 0; i < poses.size(); ++i) {
@@ -721,7 +730,7 @@ Result<Axis1KnownResult> calibrate_axis1_known(const std::vector<KnownPose1>& po
                     "known-orientation: a non-finite value or a negative sigma");
     }
     d[i].known[0] = p.angle;
-    d[i].obs[0] = p.mean / g;
+    d[i].obs[0] = (p.mean - frame.centre.x()) / g;
     d[i].sigma[0] = std::max(options.min_sigma, p.mean_sigma / g);
     d[i].samples = p.samples;
     temps[i] = p.temp_c;
@@ -736,7 +745,7 @@ Result<Axis1KnownResult> calibrate_axis1_known(const std::vector<KnownPose1>& po
   Axis1KnownResult r;
   static_cast<KnownOrientationFit&>(r) = std::move(e->fit);
   r.temperature.reference_c = t_ref;
-  r.params = {e->p[0], e->p[1]};
+  r.params = {e->p[0], e->p[1] + frame.centre.x()};
   r.sigma = {sigma_of(r.covariance, 0), sigma_of(r.covariance, 1)};
   return r;
 }
@@ -746,7 +755,10 @@ Result<Axis2KnownResult> calibrate_axis2_known(const std::vector<KnownPose2>& po
                                                KnownOrientationDiagnostics* diagnostics) {
   const char* what = "2-axis known-orientation";
   if (Status st = check_options(options); !st.ok()) return st;
-  const double g = options.gravity;
+  std::vector<Eigen::Vector3d> means;
+  for (const KnownPose2& p : poses) means.emplace_back(p.x, 0.0, p.z);
+  const ReadingFrame frame = reading_frame(means, 2);
+  const double g = frame.scale;
   std::vector<PoseData> d(poses.size());
   std::vector<double> temps(poses.size());
   for (std::size_t i = 0; i < poses.size(); ++i) {
@@ -758,7 +770,7 @@ Result<Axis2KnownResult> calibrate_axis2_known(const std::vector<KnownPose2>& po
                     "known-orientation: a non-finite value or a negative sigma");
     }
     d[i].known[0] = p.phi;
-    d[i].obs = {p.x / g, p.z / g, 0.0};
+    d[i].obs = {(p.x - frame.centre.x()) / g, (p.z - frame.centre.z()) / g, 0.0};
     d[i].sigma = {std::max(options.min_sigma, p.x_sigma / g),
                   std::max(options.min_sigma, p.z_sigma / g), 1.0};
     d[i].samples = p.samples;
@@ -775,7 +787,8 @@ Result<Axis2KnownResult> calibrate_axis2_known(const std::vector<KnownPose2>& po
   static_cast<KnownOrientationFit&>(r) = std::move(e->fit);
   r.temperature.reference_c = t_ref;
   const auto wrap = [](double a) { return std::remainder(a, 2.0 * kPi); };
-  r.params = {e->p[0], e->p[1], wrap(e->p[2]), e->p[3], e->p[4], wrap(e->p[5])};
+  r.params = {e->p[0],          e->p[1] + frame.centre.x(), wrap(e->p[2]),
+              e->p[3],          e->p[4] + frame.centre.z(), wrap(e->p[5])};
   r.sigma = {sigma_of(r.covariance, 0), sigma_of(r.covariance, 1), sigma_of(r.covariance, 2),
              sigma_of(r.covariance, 3), sigma_of(r.covariance, 4), sigma_of(r.covariance, 5)};
   return r;
@@ -786,7 +799,10 @@ Result<Axis3KnownResult> calibrate_axis3_known(const std::vector<KnownPose3>& po
                                                KnownOrientationDiagnostics* diagnostics) {
   const char* what = "3-axis known-orientation";
   if (Status st = check_options(options); !st.ok()) return st;
-  const double g = options.gravity;
+  std::vector<Eigen::Vector3d> means;
+  for (const KnownPose3& p : poses) means.push_back(p.mean);
+  const ReadingFrame frame = reading_frame(means, 3);
+  const double g = frame.scale;
   std::vector<PoseData> d(poses.size());
   std::vector<double> temps(poses.size());
   for (std::size_t i = 0; i < poses.size(); ++i) {
@@ -802,7 +818,7 @@ Result<Axis3KnownResult> calibrate_axis3_known(const std::vector<KnownPose3>& po
     for (std::size_t c = 0; c < 3; ++c) {
       const auto ci = static_cast<Eigen::Index>(c);
       d[i].known[c] = u[ci];
-      d[i].obs[c] = p.mean[ci] / g;
+      d[i].obs[c] = (p.mean[ci] - frame.centre[ci]) / g;
       d[i].sigma[c] = std::max(options.min_sigma, p.mean_sigma[ci] / g);
     }
     d[i].samples = p.samples;
@@ -824,7 +840,7 @@ Result<Axis3KnownResult> calibrate_axis3_known(const std::vector<KnownPose3>& po
       r.params.M(i, j) = e->p[std::size_t(3 * i + j)];
       r.M_sigma(i, j) = sigma_of(cov, 3 * i + j);
     }
-    r.params.b[i] = e->p[std::size_t(9 + i)];
+    r.params.b[i] = e->p[std::size_t(9 + i)] + frame.centre[i];
     r.bias_sigma[i] = sigma_of(cov, 9 + i);
   }
   // scale_i = ‖row i of M‖: gradient row_i / ‖row_i‖ on that row's block.

@@ -27,23 +27,81 @@ std::size_t index_at_or_after(const Eigen::VectorXd& t, double when) {
   return static_cast<std::size_t>(p - t.data());
 }
 
+// The step of one axis' readings: the smallest gap between distinct values
+// such that nine in ten gaps are within 5 % of a multiple of it (a lattice;
+// continuous values fail, their gaps' ratios being random). Fewer than 9
+// distinct values (a table of poses) show no lattice: 0.
+double lattice_step(const Eigen::VectorXd& v) {
+  std::vector<double> u(v.data(), v.data() + v.size());
+  std::sort(u.begin(), u.end());
+  u.erase(std::unique(u.begin(), u.end()), u.end());
+  if (u.size() < 9) return 0.0;
+  std::vector<double> gaps(u.size() - 1);
+  for (std::size_t i = 0; i + 1 < u.size(); ++i) gaps[i] = u[i + 1] - u[i];
+  std::vector<double> sorted = gaps;
+  std::sort(sorted.begin(), sorted.end());
+  double candidate = sorted.front();
+  for (int tries = 0; tries < 3; ++tries) {
+    std::size_t on = 0;
+    std::vector<double> unit;
+    for (double g : gaps) {
+      const double m = std::round(g / candidate);
+      if (m >= 1.0 && std::abs(g / candidate - m) <= 0.05) ++on;
+      if (m == 1.0 && std::abs(g / candidate - 1.0) <= 0.05) unit.push_back(g);
+    }
+    if (10 * on >= 9 * gaps.size() && !unit.empty()) return median_of(std::move(unit));
+    const auto next = std::upper_bound(sorted.begin(), sorted.end(), 1.5 * candidate);
+    if (next == sorted.end()) break;
+    candidate = *next;
+  }
+  return 0.0;
+}
+
 template <int K>
 Result<std::vector<Interval>> detect(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
-                                     const SegmentationOptions& options) {
+                                     const SegmentationOptions& options, double clip_low,
+                                     double clip_high, double resolution) {
   StaticDetector<double, K> det;
   StaticDetectorConfig<double> c;
   c.min_still_duration = options.min_still_duration;
-  c.clip_low = options.clip_low;
-  c.clip_high = options.clip_high;
+  c.clip_low = clip_low;
+  c.clip_high = clip_high;
+  c.resolution = resolution;
   if (const Status s = det.configure(c); !s.ok()) return s;
+  // A logger faster than its sensor repeats rows: the detector sees each
+  // run of equal rows once (its window then holds kWindow samples' worth of
+  // information), and a pose ends with the last repeat of its last sample.
+  // A quiet sensor's long runs of one code are not repeats: kept.
+  std::vector<Eigen::Index> fed;
+  {
+    const Eigen::Index n = t.size();
+    Eigen::Index in_long_runs = 0, repeats = 0;
+    for (Eigen::Index i = 0; i < n;) {
+      Eigen::Index j = i + 1;
+      while (j < n && x.row(j) == x.row(i)) ++j;
+      repeats += j - i - 1;
+      if (j - i > 8) in_long_runs += j - i;
+      i = j;
+    }
+    const bool collapse = 10 * repeats >= 3 * n && 10 * in_long_runs < n;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!collapse || i == 0 || x.row(i) != x.row(i - 1)) fed.push_back(i);
+    }
+  }
+  std::vector<double> tf(fed.size());
+  for (std::size_t j = 0; j < fed.size(); ++j) tf[j] = t[fed[j]];
   std::vector<Interval> out;
   auto take = [&](const StaticSegment<double, K>& s) {
-    const std::size_t first = index_at_or_after(t, s.t_begin);
-    const double* e = std::upper_bound(t.data(), t.data() + t.size(), s.t_end);
-    const auto last = static_cast<std::size_t>(e - t.data()) - 1;
+    const auto j0 =
+        static_cast<std::size_t>(std::lower_bound(tf.begin(), tf.end(), s.t_begin) - tf.begin());
+    const auto j1 =
+        static_cast<std::size_t>(std::upper_bound(tf.begin(), tf.end(), s.t_end) - tf.begin()) - 1;
+    const auto first = static_cast<std::size_t>(fed[j0]);
+    const auto last =
+        static_cast<std::size_t>(j1 + 1 < fed.size() ? fed[j1 + 1] - 1 : t.size() - 1);
     if (last > first) out.emplace_back(first, last);
   };
-  for (Eigen::Index i = 0; i < t.size(); ++i) {
+  for (const Eigen::Index i : fed) {
     const Eigen::Matrix<double, K, 1> xi = x.row(i).transpose();
     const Result<bool> r = det.push(t[i], xi);
     if (!r) return r.status();
@@ -68,7 +126,93 @@ bool hampel_glitch(const Eigen::MatrixXd& x, Eigen::Index i, Eigen::Index lo, Ei
   return false;
 }
 
+// Noise scale for the glitch test from first differences (a slow swing
+// barely moves them). Repeated rows make most differences 0: then the
+// nonzero ones, which are differences of distinct samples; with almost none
+// (quiet, quantised or constant readings) the step.
+double white_noise(const std::vector<double>& d, double step) {
+  std::vector<double> nonzero;
+  for (double e : d) {
+    if (e > 0.0) nonzero.push_back(e);
+  }
+  if (3 * nonzero.size() >= 2 * d.size()) return 1.4826 / std::sqrt(2.0) * median_of(d);
+  if (10 * nonzero.size() >= d.size()) return 1.4826 / std::sqrt(2.0) * median_of(nonzero);
+  if (step > 0.0 || nonzero.empty()) return step;
+  return *std::min_element(nonzero.begin(), nonzero.end());
+}
+
+// The statistical 1σ of the mean of y's `rows` (in order) on axis a: batch
+// means, so that repeated rows and correlated noise count as what they are,
+// never below the white-noise noise/√n.
+double batch_sigma(const Eigen::MatrixXd& y, const std::vector<Eigen::Index>& rows, Eigen::Index a,
+                   double noise) {
+  const auto n = static_cast<Eigen::Index>(rows.size());
+  const double white = noise / std::sqrt(static_cast<double>(n));
+  if (n < 40) return white;
+  const Eigen::Index nb = std::clamp<Eigen::Index>(n / 20, 10, 20), len = n / nb;
+  Eigen::VectorXd m = Eigen::VectorXd::Zero(nb);
+  for (Eigen::Index b = 0; b < nb; ++b) {
+    for (Eigen::Index i = b * len; i < (b + 1) * len; ++i) {
+      m[b] += y(rows[static_cast<std::size_t>(i)], a);
+    }
+  }
+  m /= static_cast<double>(len);
+  const double var = (m.array() - m.mean()).square().sum() / static_cast<double>(nb - 1);
+  // var/nb is the σ² of the mean of nb·len samples; scaled to all n.
+  const double batch = std::sqrt(var / static_cast<double>(nb) * static_cast<double>(nb * len) /
+                                 static_cast<double>(n));
+  return std::max(batch, white);
+}
+
+// What no averaging removes: the rounding when the noise is under half a
+// step (Sheppard: s² < q²/12 + q²/4), and 1e-6 of the recording's scale.
+double sigma_floor(double noise, double step) {
+  const double rounding = 3.0 * noise * noise < step * step ? step / std::sqrt(12.0) : 0.0;
+  return std::max(rounding, 1e-6);
+}
+
+Status check_options(const SegmentationOptions& options, Eigen::Index k) {
+  if (!(options.min_still_duration >= 0.0) || !(options.glitch_k > 0.0) ||
+      !(options.max_settle_lookback >= 0.0) || !(options.max_fit_rms_ratio > 1.0) ||
+      !(options.fit_window > 0.0) || !(options.fit_rate_hz > 0.0) ||
+      !(options.clip_low < options.clip_high)) {
+    return Status(StatusCode::kInvalidArgument, "segment_recording: options out of domain");
+  }
+  if (const auto& rs = options.reading_scale) {
+    if (rs->centre.size() != k || rs->step.size() != k || !rs->centre.allFinite() ||
+        !rs->step.allFinite() || (rs->step.array() < 0.0).any() || !std::isfinite(rs->scale) ||
+        !(rs->scale > 0.0)) {
+      return Status(StatusCode::kInvalidArgument, "segment_recording: reading_scale out of domain");
+    }
+  }
+  if (options.zero_reading.size() != 0 &&
+      (options.zero_reading.size() != k || !options.zero_reading.allFinite())) {
+    return Status(StatusCode::kInvalidArgument, "segment_recording: zero_reading out of domain");
+  }
+  return Status::Ok();
+}
+
 }  // namespace
+
+ReadingScale estimate_reading_scale(const Eigen::Ref<const Eigen::MatrixXd>& readings) {
+  const Eigen::Index k = readings.cols();
+  ReadingScale rs;
+  rs.centre.resize(k);
+  rs.step.resize(k);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    const Eigen::VectorXd v = readings.col(a);
+    rs.centre[a] = median_of(std::vector<double>(v.data(), v.data() + v.size()));
+    rs.step[a] = lattice_step(v);
+  }
+  std::vector<double> dist(static_cast<std::size_t>(readings.rows()));
+  for (Eigen::Index i = 0; i < readings.rows(); ++i) {
+    dist[static_cast<std::size_t>(i)] = (readings.row(i).transpose() - rs.centre).norm();
+  }
+  const double far = *std::max_element(dist.begin(), dist.end());
+  rs.scale = median_of(std::move(dist));
+  if (!(rs.scale > 0.0)) rs.scale = far > 0.0 ? far : 1.0;
+  return rs;
+}
 
 Result<std::vector<RecordedPose>> segment_recording(
     const Eigen::Ref<const Eigen::VectorXd>& t_in,
@@ -86,21 +230,38 @@ Result<std::vector<RecordedPose>> segment_recording(
       return Status(StatusCode::kInvalidArgument, "segment_recording: time went backwards");
     }
   }
-  if (!(options.min_still_duration >= 0.0) || !(options.glitch_k > 0.0) ||
-      !(options.max_settle_lookback >= 0.0) || !(options.max_fit_rms_ratio > 1.0) ||
-      !(options.fit_window > 0.0) || !(options.fit_rate_hz > 0.0) ||
-      !(options.clip_low < options.clip_high)) {
-    return Status(StatusCode::kInvalidArgument, "segment_recording: options out of domain");
-  }
+  if (const Status s = check_options(options, k); !s.ok()) return s;
   const Eigen::VectorXd t = t_in;
-  const Eigen::MatrixXd x = readings;
   auto pinned = [&](Eigen::Index i, Eigen::Index a) {
-    return x(i, a) <= options.clip_low || x(i, a) >= options.clip_high;
+    return readings(i, a) <= options.clip_low || readings(i, a) >= options.clip_high;
   };
 
-  Result<std::vector<Interval>> found = k == 1   ? detect<1>(t, x, options)
-                                        : k == 2 ? detect<2>(t, x, options)
-                                                 : detect<3>(t, x, options);
+  // Everything below works on normalised readings x = (readings − centre) /
+  // scale and maps the results back: the same poses in any unit and offset.
+  // Clip limits are one pair for all axes, so with them one centre is too.
+  ReadingScale rs =
+      options.reading_scale ? *options.reading_scale : estimate_reading_scale(readings);
+  const bool clipping = std::isfinite(options.clip_low) || std::isfinite(options.clip_high);
+  if (clipping) {
+    rs.centre.setConstant(median_of(std::vector<double>(rs.centre.data(), rs.centre.data() + k)));
+  }
+  const Eigen::MatrixXd x = (readings.rowwise() - rs.centre.transpose()) / rs.scale;
+  const Eigen::VectorXd step = rs.step / rs.scale;
+  const Eigen::VectorXd origin =
+      ((options.zero_reading.size() == k ? options.zero_reading : Eigen::VectorXd::Zero(k)) -
+       rs.centre) /
+      rs.scale;
+  double resolution = 0.0;  // the finest axis' step: the detector has one for all
+  for (Eigen::Index a = 0; a < k; ++a) {
+    if (step[a] > 0.0 && (resolution == 0.0 || step[a] < resolution)) resolution = step[a];
+  }
+  const double clip_low = (options.clip_low - rs.centre[0]) / rs.scale;
+  const double clip_high = (options.clip_high - rs.centre[0]) / rs.scale;
+
+  Result<std::vector<Interval>> found =
+      k == 1   ? detect<1>(t, x, options, clip_low, clip_high, resolution)
+      : k == 2 ? detect<2>(t, x, options, clip_low, clip_high, resolution)
+               : detect<3>(t, x, options, clip_low, clip_high, resolution);
   if (!found) return found.status();
 
   // The detector's window variance of a dying swing depends on its phase
@@ -130,7 +291,7 @@ Result<std::vector<RecordedPose>> segment_recording(
       if (!merged.empty() && static_cast<Eigen::Index>(iv.first) <=
                                  static_cast<Eigen::Index>(merged.back().second) + kWindow) {
         const Eigen::VectorXd m0 = mean_of(merged.back()), m1 = mean_of(iv);
-        const double g = std::max(m0.norm(), m1.norm());
+        const double g = std::max((m0 - origin).norm(), (m1 - origin).norm());
         if ((m1 - m0).norm() <= 0.01745 * g /* sin 1° */) {
           merged.back().second = std::max(merged.back().second, iv.second);
           continue;
@@ -180,16 +341,7 @@ Result<std::vector<RecordedPose>> segment_recording(
           d[static_cast<std::size_t>(i - 1)] = std::abs(x(i0 + i, a) - x(i0 + i - 1, a));
         }
         med[a] = median_of(v);
-        white[a] = 1.4826 / std::sqrt(2.0) * median_of(d);
-        if (white[a] == 0.0) {
-          // Noise below the quantisation step: more than glitch_k steps
-          // from the neighbours is a glitch.
-          double step = 0.0;
-          for (double e : d) {
-            if (e > 0.0 && (step == 0.0 || e < step)) step = e;
-          }
-          white[a] = step;
-        }
+        white[a] = white_noise(d, step[a]);
       }
     }
     std::vector<char> bad(static_cast<std::size_t>(len), 0);
@@ -197,11 +349,14 @@ Result<std::vector<RecordedPose>> segment_recording(
       bad[static_cast<std::size_t>(i)] = hampel_glitch(x, i0 + i, i0, i1, white, options.glitch_k);
     }
     Eigen::VectorXd sum = Eigen::VectorXd::Zero(k), sum2 = Eigen::VectorXd::Zero(k);
+    std::vector<Eigen::Index> kept;
+    kept.reserve(static_cast<std::size_t>(len));
     for (Eigen::Index i = 0; i < len; ++i) {
       if (bad[static_cast<std::size_t>(i)]) {
         ++pose.glitches;
         continue;
       }
+      kept.push_back(i0 + i);
       for (Eigen::Index a = 0; a < k; ++a) {
         if (pinned(i0 + i, a)) ++pose.saturated[static_cast<std::size_t>(a)];
       }
@@ -215,7 +370,13 @@ Result<std::vector<RecordedPose>> segment_recording(
     const Eigen::VectorXd mean_d = sum / m;
     pose.mean = med + mean_d;
     pose.noise = ((sum2 - m * mean_d.cwiseProduct(mean_d)) / (m - 1.0)).cwiseMax(0.0).cwiseSqrt();
-    pose.mean_sigma = pose.noise / std::sqrt(m);
+    // Per axis: the statistical σ (batch means) and what no averaging removes.
+    Eigen::VectorXd stat(k), floors(k);
+    for (Eigen::Index a = 0; a < k; ++a) {
+      stat[a] = batch_sigma(x, kept, a, pose.noise[a]);
+      floors[a] = sigma_floor(pose.noise[a], step[a]);
+    }
+    pose.mean_sigma = stat.cwiseMax(floors);
 
     // A settling swing before the pose: fit it with the pose over a growing
     // look-back, and keep the longest fit that still explains the data to
@@ -288,7 +449,8 @@ Result<std::vector<RecordedPose>> segment_recording(
         // Where that bias exceeds a quarter of the offset's σ the look-back
         // is too long; below, it is added back along gravity (left in, it
         // averaged -0.15σ over all poses and shrank the scales).
-        const double gnorm = pose.mean.norm();
+        const Eigen::VectorXd gvec = pose.mean - origin;
+        const double gnorm = gvec.norm();
         double radial_bias = 0.0;
         if (gnorm > 0.0 && f->damping > 0.0) {
           double a2 = 0.0;
@@ -304,23 +466,31 @@ Result<std::vector<RecordedPose>> segment_recording(
         }
         for (Eigen::Index a = 0; a < k; ++a) {
           const double o = f->axes[static_cast<std::size_t>(a)].offset +
-                           (gnorm > 0.0 ? radial_bias * pose.mean[a] / gnorm : 0.0);
-          const double s = f->axes[static_cast<std::size_t>(a)].offset_sigma;
+                           (gnorm > 0.0 ? radial_bias * gvec[a] / gnorm : 0.0);
+          // The fit's σ assumes independent samples: widened as the batch
+          // means widened the plain mean's (repeated rows, correlated noise).
+          const double per_sample = stat[a] * std::sqrt(m);
+          const double widen = pose.noise[a] > 0.0 ? per_sample / pose.noise[a] : 1.0;
+          const double s = f->axes[static_cast<std::size_t>(a)].offset_sigma * widen;
           pose.mean[a] = o;
           pose.mean_sigma[a] = s;
           // With the settled rest: inverse-variance weighted (its σ from the
-          // pose's noise); a fit without σ (s = 0) stands alone.
-          if (rest_n >= 2.0 && s > 0.0 && pose.noise[a] > 0.0) {
-            const double wf = 1.0 / (s * s), wr = rest_n / (pose.noise[a] * pose.noise[a]);
+          // pose's per-sample σ); a fit without σ (s = 0) stands alone.
+          if (rest_n >= 2.0 && s > 0.0 && per_sample > 0.0) {
+            const double wf = 1.0 / (s * s), wr = rest_n / (per_sample * per_sample);
             pose.mean[a] = (wf * o + wr * rest_sum[a] / rest_n) / (wf + wr);
             pose.mean_sigma[a] = 1.0 / std::sqrt(wf + wr);
           }
+          pose.mean_sigma[a] = std::max(pose.mean_sigma[a], floors[a]);
         }
         pose.transient_fitted = true;
         pose.settle_begin = t[j0];
       }
     }
     prev_last = i1;
+    pose.mean = rs.centre + rs.scale * pose.mean;
+    pose.noise *= rs.scale;
+    pose.mean_sigma *= rs.scale;
     poses.push_back(std::move(pose));
   }
   return poses;

@@ -13,6 +13,7 @@
 #include <array>
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "accelcal/calibration/transient_fit.hpp"
@@ -20,6 +21,23 @@
 #include "accelcal/status.hpp"
 
 namespace accelcal::calibration {
+
+/// How a recording's readings are scaled, so that segmentation gives the
+/// same poses in any unit and offset (docs/calibration.md, "Poses: what is
+/// still, and the σ of a mean").
+struct ReadingScale {
+  Eigen::VectorXd centre;  ///< per axis: the median reading
+  /// One for all axes: the median distance of a reading from the centre (the
+  /// largest when that is 0, 1 when all readings are equal).
+  double scale = 1.0;
+  /// Per axis: the readings' step (one LSB) when the distinct values lie on
+  /// a lattice, else 0.
+  Eigen::VectorXd step;
+};
+
+/// The scale of `readings` (one row per sample, one column per axis; at
+/// least one of each, all finite: not checked).
+ReadingScale estimate_reading_scale(const Eigen::Ref<const Eigen::MatrixXd>& readings);
 
 struct SegmentationOptions {
   /// Poses shorter than this (s) are not reported.
@@ -50,6 +68,13 @@ struct SegmentationOptions {
   double clip_low = -std::numeric_limits<double>::infinity();
   double clip_high = std::numeric_limits<double>::infinity();
   TransientFitOptions fit;
+  /// The whole recording's scale when it is segmented piece by piece (one
+  /// labelled pose at a time): a single pose shows neither the recording's
+  /// spread nor, when quiet, its step. Empty: estimated from `readings`.
+  std::optional<ReadingScale> reading_scale;
+  /// The reading at zero acceleration (per axis, the readings' unit), which a
+  /// settling swing's rotation pulls the reading towards. Empty: zero.
+  Eigen::VectorXd zero_reading;
 };
 
 struct RecordedPose {
@@ -62,9 +87,12 @@ struct RecordedPose {
   /// Per axis: still samples (glitches aside) at or beyond the clip limits.
   /// Any at all make the mean a bound, not a value: the caller rejects it.
   std::array<std::size_t, 3> saturated{};
-  Eigen::VectorXd mean;        ///< per axis: X_static
-  Eigen::VectorXd noise;       ///< per axis: standard deviation of the still samples
-  Eigen::VectorXd mean_sigma;  ///< per axis: 1σ uncertainty of mean
+  Eigen::VectorXd mean;   ///< per axis: X_static
+  Eigen::VectorXd noise;  ///< per axis: standard deviation of the still samples
+  /// Per axis: 1σ of mean, from batch means (duplicated rows and correlated
+  /// noise count as what they are), never below noise/√samples, nor below
+  /// step/√12 when the noise is under half a step, nor 1e-6 of the scale.
+  Eigen::VectorXd mean_sigma;
   /// True when `mean` comes from a transient fit that began at settle_begin.
   bool transient_fitted = false;
   double settle_begin = 0.0;
@@ -74,7 +102,11 @@ struct RecordedPose {
 /// one column per axis (1 to 3), times `t` non-decreasing.
 /// Returns kInvalidArgument for mismatched sizes, fewer than 10 samples,
 /// more than 3 or no axes, non-finite values, time going backwards or options
-/// out of domain (clip_low < clip_high is required). An empty list is a valid answer (no pose).
+/// out of domain (clip_low < clip_high is required; reading_scale and
+/// zero_reading, when given, must have one value per axis and a scale > 0).
+/// An empty list is a valid answer (no pose). The poses of k·readings + c
+/// are the same, with means k·mean + c and σ k·σ (to rounding; with finite
+/// clip limits c must be the same on every axis).
 Result<std::vector<RecordedPose>> segment_recording(
     const Eigen::Ref<const Eigen::VectorXd>& t, const Eigen::Ref<const Eigen::MatrixXd>& readings,
     const SegmentationOptions& options = {});

@@ -1,5 +1,7 @@
 #include "accelcal/calibration/solver.hpp"
 
+#include <Eigen/Dense>
+
 #include <glog/logging.h>
 
 #include <algorithm>
@@ -60,6 +62,90 @@ double robust_scatter(const std::vector<double>& z, int parameters) {
   const double m = static_cast<double>(z.size());
   if (!(m > parameters)) return 1.0;
   return std::max(1.0, 1.4826 * median_abs(z) * std::sqrt(m / (m - parameters)));
+}
+
+namespace {
+
+// Bisection in log τ on a function that falls as τ grows: the τ ≥ 0 where
+// it crosses `target`, 0 when it is already below at τ = 0.
+template <class F>
+double solve_decreasing(F f, double target, double hi) {
+  if (!(f(0.0) > target) || !(hi > 0.0)) return 0.0;
+  while (f(hi) > target && hi < 1e300) hi *= 10.0;
+  double lo = hi * 1e-12;
+  for (int i = 0; i < 100 && hi / lo > 1.0 + 1e-6; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    (f(mid) > target ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+}  // namespace
+
+double misfit_sigma(const std::vector<double>& residuals, const std::vector<double>& sigma,
+                    int parameters, bool robust) {
+  const std::size_t m = residuals.size();
+  if (m != sigma.size() || !(static_cast<double>(m) > parameters)) return 0.0;
+  std::vector<double> z(m);
+  const auto normalised = [&](double tau) {
+    for (std::size_t i = 0; i < m; ++i)
+      z[i] = residuals[i] / std::sqrt(sigma[i] * sigma[i] + tau * tau);
+  };
+  if (robust) {
+    // The median's τ decides which residuals are plausible (within 3 of it);
+    // their χ² then gives τ with the efficiency of a variance, not of a median.
+    const double k = std::sqrt(static_cast<double>(m) / (static_cast<double>(m) - parameters));
+    const double tau_median = solve_decreasing(
+        [&](double tau) {
+          normalised(tau);
+          return 1.4826 * median_abs(z) * k;
+        },
+        1.0, max_abs(residuals));
+    normalised(tau_median);
+    std::vector<double> e, s;
+    for (std::size_t i = 0; i < m; ++i) {
+      if (std::abs(z[i]) > 3.0 * std::max(1.0, 1.4826 * median_abs(z) * k)) continue;
+      e.push_back(residuals[i]);
+      s.push_back(sigma[i]);
+    }
+    // (Trimming at 3 σ keeps 99.7 % of a normal's variance.)
+    return e.size() > static_cast<std::size_t>(parameters) + 2
+               ? misfit_sigma(e, s, parameters, false)
+               : tau_median;
+  }
+  const double dof = static_cast<double>(m) - parameters;
+  return solve_decreasing(
+      [&](double tau) {
+        normalised(tau);
+        double chi2 = 0.0;
+        for (double x : z) chi2 += x * x;
+        return chi2;
+      },
+      dof, max_abs(residuals));
+}
+
+std::vector<double> held_out_residuals(const Eigen::MatrixXd& jacobian,
+                                       const std::vector<double>& residuals) {
+  const auto m = jacobian.rows();
+  std::vector<double> out(static_cast<std::size_t>(m), std::nan(""));
+  if (m <= jacobian.cols() || static_cast<std::size_t>(m) != residuals.size()) return out;
+  // Leverages h_ii of the hat matrix J (JᵀJ)⁺ Jᵀ, from a thin SVD of J.
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jacobian, Eigen::ComputeThinU);
+  const Eigen::VectorXd& sv = svd.singularValues();
+  Eigen::Index rank = 0;
+  while (rank < sv.size() && sv[rank] > 1e-12 * sv[0]) ++rank;
+  const Eigen::MatrixXd u = svd.matrixU().leftCols(rank);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const double h = u.row(i).squaredNorm();
+    if (h < 1.0 - 1e-9) out[static_cast<std::size_t>(i)] = residuals[static_cast<std::size_t>(i)] / (1.0 - h);
+  }
+  return out;
 }
 
 void quiet_solver_log() noexcept {

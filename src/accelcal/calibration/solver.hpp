@@ -94,6 +94,25 @@ double median_abs(std::vector<double> v);
 /// no more residuals than parameters.
 double robust_scatter(const std::vector<double>& z, int parameters);
 
+/// The model's misfit: the excess per-pose σ τ such that the residuals
+/// normalised by √(σ_i² + τ²) have the scatter their noise explains — their
+/// χ² equals the degrees of freedom (m − parameters), or, with `robust`, their
+/// robust scatter (as robust_scatter) is 1, so that poses far off do not
+/// count. 0 when the poses' own σ already explain the residuals, or when
+/// there are no more residuals than parameters. Residuals and σ in one unit.
+double misfit_sigma(const std::vector<double>& residuals, const std::vector<double>& sigma,
+                    int parameters, bool robust);
+
+/// Leave-one-out residuals of a linearised weighted least-squares fit: row i
+/// of `jacobian` is d(residual_i)/d(parameters) divided by that residual's
+/// σ; `residuals` are not divided. Returns residual_i / (1 − h_ii), h the
+/// weighted hat matrix's leverage — to first order the residual of
+/// observation i under the fit without it, in the residuals' unit. NaN for every entry when there
+/// are no more rows than columns, and for a row the fit needs to be
+/// determined at all (h_ii = 1).
+std::vector<double> held_out_residuals(const Eigen::MatrixXd& jacobian,
+                                       const std::vector<double>& residuals);
+
 /// Keeps the solver's own log quiet: Ceres writes diagnostics such as "Covariance
 /// matrix is near rank deficient" to stderr through glog, while the calibrators
 /// report each such failure as a status in their own words. For programs (the

@@ -378,7 +378,12 @@ Result<TransientFit> fit_transient(const Eigen::Ref<const Eigen::VectorXd>& t,
     const auto seg = x.col(a).tail(tail);
     base[a] = median_of(std::vector<double>(seg.data(), seg.data() + seg.size()));
   }
-  const Eigen::MatrixXd centred = x.rowwise() - base;
+  // ... and divide by their RMS, so that the fit (Ceres' tolerances among
+  // it) is the same in any unit and offset; results are mapped back.
+  Eigen::MatrixXd centred = x.rowwise() - base;
+  double unit = std::sqrt(centred.squaredNorm() / static_cast<double>(centred.size()));
+  if (!(unit > 0.0) || !std::isfinite(unit)) unit = 1.0;
+  centred /= unit;
   double rss_const = 0.0;
   for (Eigen::Index a = 0; a < k; ++a) {
     rss_const += (centred.col(a).array() - centred.col(a).mean()).square().sum();
@@ -410,7 +415,8 @@ Result<TransientFit> fit_transient(const Eigen::Ref<const Eigen::VectorXd>& t,
   // Polish the two best candidates; keep the lower cost.
   std::unique_ptr<CeresFit> best_fit;
   for (std::size_t i = 0; i < starts.size() && i < 2; ++i) {
-    std::unique_ptr<CeresFit> f = run_ceres(tau, x, base, starts[i], options.max_iterations);
+    std::unique_ptr<CeresFit> f = run_ceres(tau, centred, Eigen::RowVectorXd::Zero(k), starts[i],
+                                            options.max_iterations);
     ++fit.starts;
     if (f->converged && (!best_fit || f->cost < best_fit->cost)) best_fit = std::move(f);
   }
@@ -422,7 +428,7 @@ Result<TransientFit> fit_transient(const Eigen::Ref<const Eigen::VectorXd>& t,
   const double s2 = 2.0 * best.cost / dof;
   fit.significance =
       s2 > 0.0 ? (rss_const - 2.0 * best.cost) / s2 : std::numeric_limits<double>::infinity();
-  fit.residual_rms = std::sqrt(2.0 * best.cost / static_cast<double>(n * k));
+  fit.residual_rms = unit * std::sqrt(2.0 * best.cost / static_cast<double>(n * k));
 
   // 1σ uncertainties: (JᵀJ)⁻¹ scaled by the residual variance.
   ceres::Covariance::Options co;
@@ -461,18 +467,18 @@ Result<TransientFit> fit_transient(const Eigen::Ref<const Eigen::VectorXd>& t,
       return Status(StatusCode::kNotConverged, "fit_transient: non-finite solution");
     }
     TransientAxisFit& ax = fit.axes[static_cast<std::size_t>(a)];
-    ax.amplitude = tp.amplitude;
+    ax.amplitude = unit * tp.amplitude;
     ax.phase = tp.phase;
-    ax.offset = tp.offset;
-    ax.amplitude_sigma = std::sqrt(std::max(0.0, ca[0] * s2));
+    ax.offset = base[a] + unit * tp.offset;
+    ax.amplitude_sigma = unit * std::sqrt(std::max(0.0, ca[0] * s2));
     ax.phase_sigma = std::sqrt(std::max(0.0, ca[4] * s2));
-    ax.offset_sigma = std::sqrt(std::max(0.0, ca[8] * s2));
+    ax.offset_sigma = unit * std::sqrt(std::max(0.0, ca[8] * s2));
     double rss = 0.0;
     for (Eigen::Index i = 0; i < n; ++i) {
-      const double r = transient_reading(tp, tau[i]) - x(i, a);
+      const double r = transient_reading(tp, tau[i]) - centred(i, a);
       rss += r * r;
     }
-    ax.residual_rms = std::sqrt(rss / static_cast<double>(n));
+    ax.residual_rms = unit * std::sqrt(rss / static_cast<double>(n));
     if (ax.amplitude_sigma > 0.0) best_snr = std::max(best_snr, ax.amplitude / ax.amplitude_sigma);
   }
   // canonicalize_transient may have flipped ω's sign; the fit's shared values

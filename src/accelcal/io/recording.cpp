@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 #include <system_error>
+#include <type_traits>
 #include <unordered_map>
 #include <utility>
 
@@ -107,7 +108,287 @@ std::string join_quoted(const std::vector<std::string>& names) {
 
 const char* const kAxisHelp = "expected ax (1-axis), ax,az (2-axis) or ax,ay,az (3-axis)";
 
+// How many candidate lines the header search looks at after the first.
+constexpr int kHeaderSearchLines = 1000;
+
+// The alias table (docs/contract.md, "Recordings in other layouts"): after
+// alias_key(), an axis name is one of these prefixes and the axis letter.
+// Closed on purpose, so gyroscope and apply output columns (gx, gyr_x,
+// gyro_x) and magnetometer ones never pass for an accelerometer axis.
+constexpr const char* kAxisPrefixes[] = {
+    "", "a", "ac", "acc", "accel", "accelerometer", "acceleration"};
+
+// Lowercase, without separators (' ', '_', '-', '.') and without a trailing
+// unit in brackets ("AccX (g)", "acc_x [m/s^2]").
+std::string alias_key(const std::string& name) {
+  std::string s = name;
+  while (!s.empty() && is_space(s.back())) s.pop_back();
+  if (!s.empty() && (s.back() == ')' || s.back() == ']')) {
+    const std::size_t open = s.rfind(s.back() == ')' ? '(' : '[');
+    if (open != std::string::npos && open > 0) s.erase(open);
+  }
+  std::string key;
+  for (const char c : s) {
+    if (c == ' ' || c == '\t' || c == '_' || c == '-' || c == '.') continue;
+    key += (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+  }
+  return key;
+}
+
+// A header, parsed against the read options; `problem` empty when usable.
+struct Header {
+  RecordingLayout layout;
+  std::vector<std::uint8_t> slots;  // per field: a Column index or kIgnore
+  std::string problem;
+  bool names_axes = false;  // axis columns found, whatever else is wrong
+  long long line = 0;
+};
+
+std::optional<std::size_t> find_field(const Header& h, const std::string& name) {
+  const auto& names = h.layout.header;
+  const auto it = std::find(names.begin(), names.end(), name);
+  if (it == names.end()) return std::nullopt;
+  return static_cast<std::size_t>(it - names.begin());
+}
+
+// The names of a header line; false (with the problem) when it is not one.
+bool split_header(const char* b, const char* e, Header& h) {
+  std::unordered_map<std::string, std::size_t> seen;  // name -> 1-based column
+  const char* p = b;
+  for (std::size_t field = 1;; ++field) {
+    const char* comma =
+        static_cast<const char*>(std::memchr(p, ',', static_cast<std::size_t>(e - p)));
+    const char* fb = p;
+    const char* fe = comma != nullptr ? comma : e;
+    trim(fb, fe);
+    double probe = 0.0;
+    if (field == 1 && parse_double(fb, fe, probe) == NumberStatus::kOk) {
+      h.problem = "no header: the first line " + quote_excerpt(b, static_cast<std::size_t>(e - b)) +
+                  " is data; expected column names such as t,ax,ay,az";
+      return false;
+    }
+    if (fb == fe) {
+      h.problem = "empty column name (column " + std::to_string(field) + " of the header)";
+      return false;
+    }
+    std::string name(fb, fe);
+    const auto [dup, fresh] = seen.emplace(name, field);
+    if (!fresh) {
+      h.problem = "duplicate column '" + name + "' (columns " + std::to_string(dup->second) +
+                  " and " + std::to_string(field) + ")";
+      return false;
+    }
+    h.layout.header.push_back(std::move(name));
+    if (comma == nullptr) break;
+    p = comma + 1;
+  }
+  h.slots.assign(h.layout.header.size(), kIgnore);
+  return true;
+}
+
+void assign(Header& h, std::size_t field, Column c) {
+  h.slots[field] = static_cast<std::uint8_t>(c);
+  h.layout.present[idx(c)] = true;
+}
+
+// The axis columns: named by --columns, or found by the alias table.
+std::string assign_axes(Header& h, const ReadOptions& o) {
+  static constexpr Column kByCount[3][3] = {{Column::kAx, Column::kAx, Column::kAx},
+                                            {Column::kAx, Column::kAz, Column::kAz},
+                                            {Column::kAx, Column::kAy, Column::kAz}};
+  const std::string time = o.time_column.empty() ? "t" : o.time_column;
+  if (!o.columns.empty()) {
+    for (std::size_t i = 0; i < o.columns.size(); ++i) {
+      const std::optional<std::size_t> f = find_field(h, o.columns[i]);
+      if (!f)
+        return "no column '" + o.columns[i] + "' (named by --columns); the header has " +
+               join_quoted(h.layout.header);
+      if (o.columns[i] == time) return "'" + time + "' is the time column, not an axis";
+      assign(h, *f, kByCount[o.columns.size() - 1][i]);
+    }
+    h.names_axes = true;
+    return {};
+  }
+  std::array<std::vector<std::string>, 3> found;  // names per axis x, y, z
+  for (std::size_t f = 0; f < h.layout.header.size(); ++f) {
+    const std::string& name = h.layout.header[f];
+    if (name == time) continue;
+    if (const std::optional<Column> c = axis_from_alias(name)) {
+      found[idx(*c) - idx(Column::kAx)].push_back(name);
+      assign(h, f, *c);
+    }
+  }
+  h.names_axes = !found[0].empty() || !found[1].empty() || !found[2].empty();
+  for (std::size_t a = 0; a < 3; ++a) {
+    if (found[a].size() < 2) continue;
+    return "the columns " + join_quoted(found[a]) + (found[a].size() == 2 ? " both" : " all") +
+           " look like the " + std::string(1, "xyz"[a]) +
+           " axis: name the axis columns with --columns X,Y,Z (X,Z for 2 axes, X for 1)";
+  }
+  return {};
+}
+
+// The time: the --time-column, else 't', else the row index with --rate.
+std::string assign_time(Header& h, const ReadOptions& o) {
+  if (!o.time_column.empty()) {
+    const std::optional<std::size_t> f = find_field(h, o.time_column);
+    if (!f)
+      return "no column '" + o.time_column + "' (named by --time-column); the header has " +
+             join_quoted(h.layout.header);
+    assign(h, *f, Column::kT);
+  } else if (const std::optional<std::size_t> f = find_field(h, "t")) {
+    if (o.rate)
+      return "the recording has a 't' column (time in seconds), and --rate is for recordings "
+             "without one; to read 't' as a sample index give --time-column t with --rate";
+    assign(h, *f, Column::kT);
+  } else if (!o.rate) {
+    return "no 't' column (time in seconds); the header has " + join_quoted(h.layout.header) +
+           ": give --rate HZ when the rows are evenly spaced in time, or --time-column NAME";
+  }
+  h.layout.present[idx(Column::kT)] = true;
+  return {};
+}
+
+// The set of axes picks the model; references come all three or none.
+std::string check_model(Header& h) {
+  const bool x = h.layout.has(Column::kAx);
+  const bool y = h.layout.has(Column::kAy);
+  const bool z = h.layout.has(Column::kAz);
+  if (!x && !y && !z) {
+    return std::string("no axis column: ") + kAxisHelp +
+           ", or a common name for them such as acc_x (docs/contract.md); --columns X,Y,Z names "
+           "them";
+  }
+  if (x && !y && !z) {
+    h.layout.axes = 1;
+  } else if (x && !y && z) {
+    h.layout.axes = 2;
+  } else if (x && y && z) {
+    h.layout.axes = 3;
+  } else {
+    std::vector<std::string> got;
+    for (std::size_t f = 0; f < h.slots.size(); ++f) {
+      if (h.slots[f] == idx(Column::kAy) || h.slots[f] == idx(Column::kAz) ||
+          h.slots[f] == idx(Column::kAx))
+        got.push_back(h.layout.header[f]);
+    }
+    return "the axis columns " + join_quoted(got) + " fit no model: " + kAxisHelp;
+  }
+  const int refs = int{h.layout.has(Column::kRefX)} + int{h.layout.has(Column::kRefY)} +
+                   int{h.layout.has(Column::kRefZ)};
+  if (refs != 0 && refs != 3) {
+    std::vector<std::string> missing;
+    for (Column c : {Column::kRefX, Column::kRefY, Column::kRefZ}) {
+      if (!h.layout.has(c)) missing.emplace_back(column_name(c));
+    }
+    return "ref_x, ref_y and ref_z come all three or none; missing " + join_quoted(missing);
+  }
+  return {};
+}
+
+Header parse_header(const char* b, const char* e, const ReadOptions& o) {
+  Header h;
+  if (!split_header(b, e, h)) return h;
+  const std::string axes = assign_axes(h, o);
+  const std::string time = assign_time(h, o);
+  // The other known columns by their contract names; an axis or time name
+  // not chosen above (a 't' beside --time-column) is just unknown.
+  for (std::size_t f = 0; f < h.slots.size(); ++f) {
+    if (h.slots[f] != kIgnore) continue;
+    const std::optional<Column> c = column_from_name(h.layout.header[f]);
+    if (c && *c != Column::kT && *c != Column::kAx && *c != Column::kAy && *c != Column::kAz) {
+      assign(h, f, *c);
+    } else {
+      h.layout.unknown_columns.push_back(h.layout.header[f]);
+    }
+  }
+  h.problem = !time.empty() ? time : !axes.empty() ? axes : check_model(h);
+  return h;
+}
+
+// "reading acc_x, acc_y, acc_z as ax, ay, az; t = samples / 204.8 Hz", or
+// empty when the header is the contract's own.
+std::string layout_note(const Header& h, const ReadOptions& o) {
+  std::vector<std::string> from, to;
+  bool renamed = false;
+  for (Column c : {Column::kAx, Column::kAy, Column::kAz}) {
+    for (std::size_t f = 0; f < h.slots.size(); ++f) {
+      if (h.slots[f] != idx(c)) continue;
+      from.push_back(h.layout.header[f]);
+      to.emplace_back(column_name(c));
+      renamed = renamed || from.back() != to.back();
+    }
+  }
+  auto join = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (const std::string& n : v) s += (s.empty() ? "" : ", ") + n;
+    return s;
+  };
+  std::string note = renamed ? "reading " + join(from) + " as " + join(to) : "";
+  std::string time;
+  const std::string hz = o.rate ? " / " + shortest(*o.rate) + " Hz" : "";
+  if (!o.time_column.empty() && o.rate) time = "t = " + o.time_column + hz;
+  if (!o.time_column.empty() && !o.rate && o.time_column != "t")
+    time = "t = " + o.time_column + " (seconds)";
+  if (o.time_column.empty() && o.rate) time = "t = row index" + hz + " (first row at 0)";
+  if (!time.empty()) note += (note.empty() ? "" : "; ") + time;
+  return note;
+}
+
+// A data row for `h`: its field count, and a number in every field read.
+bool row_is_numeric(const Header& h, const std::string& row) {
+  const char* b = row.data();
+  const char* e = b + row.size();
+  if (count_fields(b, e) != h.slots.size()) return false;
+  const char* p = b;
+  for (std::size_t field = 0;; ++field) {
+    const char* comma =
+        static_cast<const char*>(std::memchr(p, ',', static_cast<std::size_t>(e - p)));
+    const char* fe = comma != nullptr ? comma : e;
+    double v = 0.0;
+    std::int32_t pose = 0;
+    const std::uint8_t slot = h.slots[field];
+    if (slot == idx(Column::kPose) && parse_int32(p, fe, pose) != NumberStatus::kOk) return false;
+    if (slot != kIgnore && slot != idx(Column::kPose) &&
+        parse_double(p, fe, v) != NumberStatus::kOk)
+      return false;
+    if (comma == nullptr) return true;
+    p = comma + 1;
+  }
+}
+
+void check_options(const ReadOptions& o, const std::string& file) {
+  if (o.rate && !(std::isfinite(*o.rate) && *o.rate > 0.0))
+    throw InputError(
+        file, "--rate must be a positive number of samples per second, not " + shortest(*o.rate));
+  if (o.columns.size() > 3)
+    throw InputError(file, "--columns names 1, 2 or 3 axis columns (X, X,Z or X,Y,Z), not " +
+                               std::to_string(o.columns.size()));
+  for (std::size_t i = 0; i < o.columns.size(); ++i) {
+    if (o.columns[i].empty()) throw InputError(file, "--columns has an empty name");
+    for (std::size_t j = 0; j < i; ++j)
+      if (o.columns[i] == o.columns[j])
+        throw InputError(file, "--columns names '" + o.columns[i] + "' twice");
+  }
+  if (o.skip_lines && *o.skip_lines < 0)
+    throw InputError(file, "--skip-lines must not be negative");
+}
+
 }  // namespace
+
+std::optional<Column> axis_from_alias(const std::string& name) {
+  const std::string key = alias_key(name);
+  if (key.empty()) return std::nullopt;
+  const char axis = key.back();
+  if (axis != 'x' && axis != 'y' && axis != 'z') return std::nullopt;
+  const std::string prefix = key.substr(0, key.size() - 1);
+  for (const char* p : kAxisPrefixes) {
+    if (prefix == p) {
+      return axis == 'x' ? Column::kAx : axis == 'y' ? Column::kAy : Column::kAz;
+    }
+  }
+  return std::nullopt;
+}
 
 const char* column_name(Column c) noexcept {
   return kNames[idx(c)];
@@ -258,7 +539,9 @@ void Recording::reserve(std::size_t n) {
 // The parser
 
 struct RecordingReader::Impl {
-  explicit Impl(InputFile file) : in(std::move(file)), buf(kBlockSize) {
+  Impl(InputFile file, ReadOptions o)
+      : in(std::move(file)), buf(kBlockSize), options(std::move(o)) {
+    check_options(options, in.name());
     read_header();
     header_read = true;
   }
@@ -271,8 +554,18 @@ struct RecordingReader::Impl {
   std::uint64_t buf_offset = 0;  // stream offset of buf[0]
   long long line_no = 0;
 
+  ReadOptions options;
   RecordingLayout layout;
   std::vector<std::string> warnings;
+  std::vector<std::string> notes;
+  std::string pending;  // a row read while looking for the header
+  bool has_pending = false;
+  bool t_from_row = false;   // t = row index / rate
+  bool t_is_index = false;   // t = time column / rate
+  bool may_go_back = false;  // a --time-column: rows need not be in time order
+  bool sorts = false;        // read_recording() sorts them afterwards
+  std::uint64_t rows = 0;
+  std::optional<TimeReversal> reversal;
   std::optional<FullScale> full_scale;
   bool full_scale_seen = false;  // a first one, understood or not
   bool header_read = false;
@@ -332,95 +625,102 @@ struct RecordingReader::Impl {
     return true;
   }
 
-  void read_header() {
+  // The next line that is neither a comment nor blank, copied (the header
+  // search may look past it); false at the end of the input.
+  bool read_candidate(std::string& out) {
     const char* b = nullptr;
     const char* e = nullptr;
     for (;;) {
-      if (!next_line(b, e)) {
-        if (line_no == 0) {
-          line_no = 1;
-          fail("empty file: expected a header line such as t,ax,ay,az");
-        }
-        fail("no header: the file holds only comments and blank lines");
-      }
+      if (!next_line(b, e)) return false;
       if (line_no == 1 && e - b >= 3 && std::memcmp(b, "\xEF\xBB\xBF", 3) == 0) b += 3;
       if (b < e && *b == '#') {
         read_full_scale(b + 1, e);
         continue;
       }
-      if (is_blank(b, e)) continue;
-      break;
+      if (!is_blank(b, e)) break;
     }
+    out.assign(b, e);
+    return true;
+  }
 
-    const char* p = b;
-    std::size_t field = 0;
-    std::unordered_map<std::string, std::size_t> seen;  // name -> 1-based column
-    for (;;) {
-      const char* comma =
-          static_cast<const char*>(std::memchr(p, ',', static_cast<std::size_t>(e - p)));
-      const char* fb = p;
-      const char* fe = comma != nullptr ? comma : e;
-      trim(fb, fe);
-      ++field;
-      double probe = 0.0;
-      if (field == 1 && parse_double(fb, fe, probe) == NumberStatus::kOk) {
-        fail("no header: the first line " + quote_excerpt(b, static_cast<std::size_t>(e - b)) +
-             " is data; expected column names such as t,ax,ay,az");
+  void read_header() {
+    if (options.skip_lines) {
+      const char* b = nullptr;
+      const char* e = nullptr;
+      for (long long i = 0; i < *options.skip_lines; ++i) {
+        if (!next_line(b, e)) {
+          line_no = std::max(line_no, 1LL);
+          fail("--skip-lines " + std::to_string(*options.skip_lines) +
+               " skips the whole file (it has " + std::to_string(i) + " lines)");
+        }
       }
-      if (fb == fe) fail("empty column name (column " + std::to_string(field) + " of the header)");
-      std::string name(fb, fe);
-      const auto [dup, fresh] = seen.emplace(name, field);
-      if (!fresh) {
-        fail("duplicate column '" + name + "' (columns " + std::to_string(dup->second) + " and " +
-             std::to_string(field) + ")");
-      }
-      const std::optional<Column> col = column_from_name(name);
-      if (col) {
-        layout.present[idx(*col)] = true;
-        slots.push_back(static_cast<std::uint8_t>(*col));
-      } else {
-        layout.unknown_columns.push_back(name);
-        slots.push_back(kIgnore);
-      }
-      layout.header.push_back(std::move(name));
-      if (comma == nullptr) break;
-      p = comma + 1;
     }
+    std::string text;
+    if (!read_candidate(text)) {
+      if (line_no == 0) {
+        line_no = 1;
+        fail("empty file: expected a header line such as t,ax,ay,az");
+      }
+      fail("no header: the file holds only comments and blank lines");
+    }
+    Header h = parse_header(text.data(), text.data() + text.size(), options);
+    h.line = line_no;
+    const bool search = !h.problem.empty() && !options.skip_lines;
+    if (search) h = search_header(std::move(h));
+    if (!h.problem.empty()) throw InputError(in.name(), h.line, h.problem);
+    use_header(std::move(h), search);
+  }
 
-    if (!layout.has(Column::kT)) {
-      fail("no 't' column (time in seconds); the header has " + join_quoted(layout.header));
-    }
-    const bool x = layout.has(Column::kAx);
-    const bool y = layout.has(Column::kAy);
-    const bool z = layout.has(Column::kAz);
-    if (!x && !y && !z) fail(std::string("no axis column: ") + kAxisHelp);
-    if (x && !y && !z) {
-      layout.axes = 1;
-    } else if (x && !y && z) {
-      layout.axes = 2;
-    } else if (x && y && z) {
-      layout.axes = 3;
-    } else {
-      std::vector<std::string> got;
-      if (x) got.emplace_back("ax");
-      if (y) got.emplace_back("ay");
-      if (z) got.emplace_back("az");
-      fail("the axis columns " + join_quoted(got) + " fit no model: " + kAxisHelp);
-    }
-    const int refs = int{layout.has(Column::kRefX)} + int{layout.has(Column::kRefY)} +
-                     int{layout.has(Column::kRefZ)};
-    if (refs != 0 && refs != 3) {
-      std::vector<std::string> missing;
-      for (Column c : {Column::kRefX, Column::kRefY, Column::kRefZ}) {
-        if (!layout.has(c)) missing.emplace_back(column_name(c));
+  // Metadata lines before the header: the first later line that is a usable
+  // header followed by a numeric row (kept as the first sample) or by the
+  // end. Failing that, the problem of the first line that named axis
+  // columns, or of the very first line.
+  Header search_header(Header first) {
+    Header best = std::move(first);
+    std::string text;
+    bool have = read_candidate(text);
+    for (int n = 0; have && n < kHeaderSearchLines; ++n) {
+      Header h = parse_header(text.data(), text.data() + text.size(), options);
+      h.line = line_no;
+      if (h.problem.empty()) {
+        std::string row;
+        if (!read_candidate(row)) return h;
+        if (row_is_numeric(h, row)) {
+          pending = std::move(row);
+          has_pending = true;
+          return h;
+        }
+        h.problem = "the line after this header is not a row of numbers: " +
+                    quote_excerpt(row.data(), row.size());
+        if (!best.names_axes) best = std::move(h);
+        text = std::move(row);  // it may be the header itself
+        continue;
       }
-      fail("ref_x, ref_y and ref_z come all three or none; missing " + join_quoted(missing));
+      if (h.names_axes && !best.names_axes) best = std::move(h);
+      have = read_candidate(text);
     }
-    if (!layout.unknown_columns.empty()) {
-      warnings.push_back(in.name() + ":" + std::to_string(line_no) + ": ignoring unknown column" +
-                         (layout.unknown_columns.size() > 1 ? "s " : " ") +
-                         join_quoted(layout.unknown_columns));
+    return best;
+  }
+
+  void use_header(Header h, bool searched) {
+    const std::string where = in.name() + ":" + std::to_string(h.line) + ": ";
+    if (searched) {
+      const std::string n = std::to_string(h.line - 1);
+      notes.push_back(where + "skipped " + n + " lines before the header (--skip-lines " + n +
+                      " says so explicitly)");
     }
+    if (const std::string note = layout_note(h, options); !note.empty())
+      notes.push_back(where + note);
+    if (!h.layout.unknown_columns.empty()) {
+      warnings.push_back(where + "ignoring unknown column" +
+                         (h.layout.unknown_columns.size() > 1 ? "s " : " ") +
+                         join_quoted(h.layout.unknown_columns));
+    }
+    t_from_row = std::find(h.slots.begin(), h.slots.end(), idx(Column::kT)) == h.slots.end();
+    t_is_index = !t_from_row && options.rate.has_value();
+    may_go_back = !options.time_column.empty();
+    layout = std::move(h.layout);
+    slots = std::move(h.slots);
   }
 
   // "# full-scale: LOW HIGH": where the readings pin. Any other comment is
@@ -491,6 +791,12 @@ struct RecordingReader::Impl {
     const char* b = nullptr;
     const char* e = nullptr;
     for (;;) {
+      if (has_pending) {  // line_no is still its line
+        has_pending = false;
+        b = pending.data();
+        e = b + pending.size();
+        break;
+      }
       if (!next_line(b, e)) return false;
       if (b < e && *b == '#') {
         read_full_scale(b + 1, e);
@@ -523,24 +829,44 @@ struct RecordingReader::Impl {
       p = comma + 1;
     }
     if (field != n) fail_field_count(b, e);
+    set_time(s);
+    return true;
+  }
+
+  // t from the row index or a sample index, and the time-order rule.
+  void set_time(Sample& s) {
+    if (t_from_row) s.t = static_cast<double>(rows) / *options.rate;
+    if (t_is_index) s.t /= *options.rate;
+    ++rows;
     if (have_prev_t && s.t < prev_t) {
-      fail("time goes backwards: t = " + shortest(s.t) + " after t = " + shortest(prev_t) +
-           " (t must not decrease)");
+      if (!may_go_back) {
+        fail("time goes backwards: t = " + shortest(s.t) + " after t = " + shortest(prev_t) +
+             " (t must not decrease)");
+      }
+      if (!reversal) {
+        reversal = TimeReversal{line_no, s.t, prev_t};
+        warnings.push_back(in.name() + ":" + std::to_string(line_no) +
+                           ": time goes backwards (t = " + shortest(s.t) +
+                           " after t = " + shortest(prev_t) + "): " +
+                           (sorts ? "sorted the rows by time (rows with equal times keep the "
+                                    "file's order)"
+                                  : "the rows are not in time order; kept in the file's order"));
+      }
     }
     have_prev_t = true;
     prev_t = s.t;
-    return true;
   }
 };
 
-RecordingReader::RecordingReader(const std::string& path)
-    : impl_(std::make_unique<Impl>(InputFile(path))) {}
+RecordingReader::RecordingReader(const std::string& path, const ReadOptions& options)
+    : impl_(std::make_unique<Impl>(InputFile(path), options)) {}
 
 RecordingReader::RecordingReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-RecordingReader RecordingReader::from_string(std::string text, std::string name) {
+RecordingReader RecordingReader::from_string(std::string text, std::string name,
+                                             const ReadOptions& options) {
   return RecordingReader(
-      std::make_unique<Impl>(InputFile::from_string(std::move(text), std::move(name))));
+      std::make_unique<Impl>(InputFile::from_string(std::move(text), std::move(name)), options));
 }
 
 RecordingReader::RecordingReader(RecordingReader&&) noexcept = default;
@@ -552,6 +878,12 @@ const RecordingLayout& RecordingReader::layout() const noexcept {
 }
 const std::vector<std::string>& RecordingReader::warnings() const noexcept {
   return impl_->warnings;
+}
+const std::vector<std::string>& RecordingReader::notes() const noexcept {
+  return impl_->notes;
+}
+const std::optional<TimeReversal>& RecordingReader::time_reversal() const noexcept {
+  return impl_->reversal;
 }
 const std::optional<FullScale>& RecordingReader::full_scale() const noexcept {
   return impl_->full_scale;
@@ -576,6 +908,7 @@ std::size_t RecordingReader::next_chunk(Recording& chunk, std::size_t max_rows) 
   if (chunk.source != source()) chunk.source = source();
   chunk.layout = impl_->layout;
   chunk.warnings = impl_->warnings;
+  chunk.notes = impl_->notes;
   chunk.full_scale = impl_->full_scale;
   // Clear every column (not only this layout's): the chunk may be reused.
   for (auto* v : {&chunk.t, &chunk.ax, &chunk.ay, &chunk.az, &chunk.temp_c, &chunk.angle_deg,
@@ -593,7 +926,34 @@ std::size_t RecordingReader::next_chunk(Recording& chunk, std::size_t max_rows) 
   return n;
 }
 
+namespace {
+
+// Rows in time order, equal times in the file's order (a --time-column
+// whose rows are grouped by something else, e.g. by pose).
+void sort_by_time(Recording& rec) {
+  std::vector<std::size_t> order(rec.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&rec](std::size_t a, std::size_t b) { return rec.t[a] < rec.t[b]; });
+  auto permute = [&order](auto& v) {
+    std::remove_reference_t<decltype(v)> sorted;
+    sorted.reserve(v.size());
+    for (const std::size_t i : order) sorted.push_back(v[i]);
+    v.swap(sorted);
+  };
+  for (const Column c : rec.layout.columns()) {
+    if (c == Column::kPose) {
+      permute(rec.pose);
+    } else {
+      permute(rec.column(c));
+    }
+  }
+}
+
+}  // namespace
+
 Recording read_recording(RecordingReader& reader, const ReadProgress& progress) {
+  reader.impl_->sorts = true;
   Recording rec;
   rec.source = reader.source();
   rec.layout = reader.layout();
@@ -619,18 +979,25 @@ Recording read_recording(RecordingReader& reader, const ReadProgress& progress) 
       }
     }
   }
+  if (reader.time_reversal()) sort_by_time(rec);
   rec.warnings = reader.warnings();
+  rec.notes = reader.notes();
   rec.full_scale = reader.full_scale();
   return rec;
 }
 
 Recording read_recording(const std::string& path, const ReadProgress& progress) {
-  RecordingReader reader(path);
+  return read_recording(path, ReadOptions{}, progress);
+}
+
+Recording read_recording(const std::string& path, const ReadOptions& options,
+                         const ReadProgress& progress) {
+  RecordingReader reader(path, options);
   return read_recording(reader, progress);
 }
 
-Recording parse_recording(std::string text, std::string name) {
-  RecordingReader reader = RecordingReader::from_string(std::move(text), std::move(name));
+Recording parse_recording(std::string text, std::string name, const ReadOptions& options) {
+  RecordingReader reader = RecordingReader::from_string(std::move(text), std::move(name), options);
   return read_recording(reader);
 }
 

@@ -16,7 +16,10 @@
 //   - a header with no samples is a valid, empty recording: the command
 //     decides whether that is enough;
 //   - a comment "# full-scale: LOW HIGH" before the header says where the
-//     readings pin (capture and simulate write it): see FullScale.
+//     readings pin (capture and simulate write it): see FullScale;
+//   - other layouts ("Recordings in other layouts"): axis columns by a
+//     closed alias table, the header found after metadata lines, and the
+//     time from ReadOptions (a rate, another column, rows sorted by it).
 #pragma once
 
 #include <array>
@@ -116,6 +119,8 @@ struct Recording {
   std::vector<double> ref_x, ref_y, ref_z;
   /// Warnings for the user (e.g. ignored columns), already "FILE:LINE: ...".
   std::vector<std::string> warnings;
+  /// Notes on how a layout other than the contract's was read.
+  std::vector<std::string> notes;
   /// Where the readings pin, when the recording says so.
   std::optional<FullScale> full_scale;
 
@@ -132,15 +137,58 @@ struct Recording {
   void reserve(std::size_t n);
 };
 
+/// How to read a recording that is not in the contract's layout (the
+/// tool's --rate, --time-column, --columns, --skip-lines; docs/contract.md,
+/// "Recordings in other layouts"). The default reads the contract's layout,
+/// with axis columns also found by their common names and the header found
+/// after metadata lines.
+struct ReadOptions {
+  /// Samples per second. Without `time_column`, for a recording without a
+  /// `t` column: t = row index / rate (the first row at 0). With it: that
+  /// column holds a sample index and t = index / rate.
+  std::optional<double> rate;
+  /// The column that holds the time (seconds; a sample index with `rate`)
+  /// instead of `t`. Its rows may be out of time order: read_recording()
+  /// sorts them (stably), the streaming reader keeps the file's order; both
+  /// warn.
+  std::string time_column;
+  /// The axis columns by name, exactly: {x}, {x, z} or {x, y, z}. Empty:
+  /// found by name (the contract's or a common alias).
+  std::vector<std::string> columns;
+  /// Lines skipped before the header. Unset: the header is the first line
+  /// that is neither a comment nor blank if that is a usable header, or
+  /// failing that the first later usable header followed by a numeric row
+  /// (the lines before it skipped, with a note).
+  std::optional<long long> skip_lines;
+};
+
+/// The axis that a header name stands for by the alias table (case-
+/// insensitive: "acc_x", "AccX", "a_x", "x", "ax", ...), if any. Gyroscope
+/// and apply's output names (gx, gyr_x, ...) are never axes.
+std::optional<Column> axis_from_alias(const std::string& name);
+
+/// The first row of a recording whose time is below the row's before it
+/// (only allowed with ReadOptions::time_column).
+struct TimeReversal {
+  long long line = 0;
+  double t = 0.0;
+  double previous = 0.0;
+};
+
+/// Called while a recording loads: bytes read so far and, when known, the
+/// input's size (a file; not a pipe). For progress bars.
+using ReadProgress = std::function<void(std::uint64_t done, std::optional<std::uint64_t> total)>;
+
 /// Streaming reader: parses the header in the constructor, then one sample
 /// per next(). Memory stays constant (one block buffer, 1 MiB, larger only
 /// for a longer line). Every problem is an InputError "FILE:LINE: ...".
 class RecordingReader {
  public:
   /// Opens `path` ("-" = stdin) and reads up to and including the header.
-  explicit RecordingReader(const std::string& path);
+  explicit RecordingReader(const std::string& path, const ReadOptions& options = {});
   /// Same over text in memory, named `name` in messages.
-  static RecordingReader from_string(std::string text, std::string name);
+  static RecordingReader from_string(std::string text, std::string name,
+                                     const ReadOptions& options = {});
 
   RecordingReader(RecordingReader&&) noexcept;
   RecordingReader& operator=(RecordingReader&&) noexcept;
@@ -150,6 +198,11 @@ class RecordingReader {
   /// Warnings so far, already "FILE:LINE: ..." (unknown columns, a
   /// full-scale comment that is not one).
   const std::vector<std::string>& warnings() const noexcept;
+  /// Notes, already "FILE:LINE: ...": how a layout other than the contract's
+  /// was read (the columns taken as axes and time, lines skipped).
+  const std::vector<std::string>& notes() const noexcept;
+  /// The first row whose time went backwards, if one did so far.
+  const std::optional<TimeReversal>& time_reversal() const noexcept;
   /// The recording's "# full-scale:" comment, if it has one.
   const std::optional<FullScale>& full_scale() const noexcept;
   /// The file as named in messages.
@@ -172,17 +225,18 @@ class RecordingReader {
   struct Impl;
   explicit RecordingReader(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
+  // It sorts what it reads, so the reader's warning says so.
+  friend Recording read_recording(RecordingReader& reader, const ReadProgress& progress);
 };
 
 /// The whole recording at `path` ("-" = stdin).
-/// Called while a recording loads: bytes read so far and, when known, the
-/// input's size (a file; not a pipe). For progress bars.
-using ReadProgress = std::function<void(std::uint64_t done, std::optional<std::uint64_t> total)>;
-
 Recording read_recording(const std::string& path, const ReadProgress& progress = {});
-/// The rest of `reader`'s samples.
+Recording read_recording(const std::string& path, const ReadOptions& options,
+                         const ReadProgress& progress = {});
+/// The rest of `reader`'s samples, sorted by time when they were not in
+/// time order (see ReadOptions::time_column).
 Recording read_recording(RecordingReader& reader, const ReadProgress& progress = {});
 /// From text in memory (tests, tools that already hold the bytes).
-Recording parse_recording(std::string text, std::string name);
+Recording parse_recording(std::string text, std::string name, const ReadOptions& options = {});
 
 }  // namespace accelcal::io

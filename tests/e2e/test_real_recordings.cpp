@@ -1,0 +1,77 @@
+// Issue 18: recordings that real sensors made (../shared/real/, other
+// projects' data under their MIT licences; never copied here), calibrated
+// through the tool's own options as a user would. Skipped with a message
+// when the folder is absent (a user's clone), a failure when CI=true.
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "accelcal/io/calibration_json.hpp"
+#include "tool_test.hpp"
+
+namespace accelcal_e2e {
+namespace {
+
+fs::path real_dir() { return fs::path(ACCELCAL_SOURCE_DIR) / ".." / "shared" / "real"; }
+
+class RealRecordings : public ToolTest {
+ protected:
+  void SetUp() override {
+    ToolTest::SetUp();
+    if (fs::is_directory(real_dir())) return;
+    const char* ci = std::getenv("CI");
+    if (ci != nullptr && std::string(ci) == "true")
+      FAIL() << real_dir() << " is missing: CI must run the real recordings";
+    GTEST_SKIP() << "no real recordings at " << real_dir()
+                 << " (they are not part of a clone; see docs/development.md)";
+  }
+  std::string file(const std::string& name) const {
+    return "'" + (real_dir() / name).string() + "'";
+  }
+};
+
+// An IMU's six-side session in raw counts (about 2040 per g), rows grouped by
+// part: six poses, bias and scale, skews held. imucal's Ferraris calibration
+// of the same session (imucal_example_cal.json) has b_a = (−6.0, −48.3, −29.0)
+// counts and K_a = (208.5, 208.0, 214.8) counts per m/s².
+TEST_F(RealRecordings, ImucalSixSideSessionInRawCounts) {
+  const Outcome r = run("calibrate --input " + file("imucal_annotated_session.csv") +
+                        " --time-column samples --rate 204.8 --unit counts --out cal.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("held at 0: skew_xy, skew_xz, skew_yz"), std::string::npos) << r.out;
+  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
+  EXPECT_EQ(cal.poses, 6);
+  const double b[3] = {-6.0, -48.3, -29.0}, k[3] = {208.5, 208.0, 214.8};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(cal.three.bias[i], b[i], 10.0) << i;
+    EXPECT_NEAR(cal.three.scale[i] / 9.80665, k[i], 0.01 * k[i]) << i;
+  }
+}
+
+TEST_F(RealRecordings, ImucalFerrarisSessionInMetresPerSecondSquared) {
+  const Outcome r = run("calibrate --input " + file("imucal_ferraris_session.csv") +
+                        " --time-column n_samples --rate 102.4 --unit m/s^2 --out cal.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
+  EXPECT_GE(cal.poses, 6);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(cal.three.scale[i], 9.81, 0.2) << i;
+}
+
+// An MPU-6050 at ±2 g in counts, four metadata lines before the header, no
+// time column; its tilted poses never combine x and y. Its project's own fit
+// (Tedaldi's model) has biases (711.5, −358.5, −1840.1) counts and about
+// 16300–16700 counts per g.
+TEST_F(RealRecordings, Mpu6050SessionWithMetadataAndNoTime) {
+  const Outcome r = run("calibrate --input " + file("mpu6050_tomisuarez2_calibration.csv") +
+                        " --rate 100 --unit counts --out cal.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
+  const double b[3] = {711.5, -358.5, -1840.1};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(cal.three.bias[i], b[i], 150.0) << i;
+    EXPECT_NEAR(cal.three.scale[i], 16500.0, 400.0) << i;
+  }
+}
+
+}  // namespace
+}  // namespace accelcal_e2e
