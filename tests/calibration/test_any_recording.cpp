@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -35,8 +36,8 @@ std::vector<PoseObservation> poses_of(const test::RandomSensor& s,
   std::vector<PoseObservation> out;
   for (const Eigen::Vector3d& v : u) {
     PoseObservation o;
-    o.mean = s.M * v + s.b + Eigen::Vector3d(nd(rng), nd(rng), nd(rng)) * sigma +
-             v * (extra * nd(rng));
+    o.mean =
+        s.M * v + s.b + Eigen::Vector3d(nd(rng), nd(rng), nd(rng)) * sigma + v * (extra * nd(rng));
     o.mean_sigma = Eigen::Vector3d::Constant(sigma);
     o.samples = 100;
     out.push_back(o);
@@ -181,9 +182,9 @@ TEST(AnyRecording, SixFacesCalibrateBiasAndScaleWithSkewsHeld) {
 TEST(AnyRecording, PosesWithoutAnXyTiltHoldOnlySkewXy) {
   std::mt19937_64 rng(22);
   const test::RandomSensor s = test::random_sensor(rng, 0.01);
-  std::vector<Eigen::Vector3d> u = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},   {0, -1, 0},
-                                    {0, 0, 1},  {0, 0, -1}, {1, 0, 1},   {-1, 0, 1},
-                                    {0, 1, 1},  {0, -1, 1}, {1, 0, -1},  {0, 1, -1}};
+  std::vector<Eigen::Vector3d> u = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},  {0, -1, 0},
+                                    {0, 0, 1}, {0, 0, -1}, {1, 0, 1},  {-1, 0, 1},
+                                    {0, 1, 1}, {0, -1, 1}, {1, 0, -1}, {0, 1, -1}};
   for (auto& v : u) v.normalize();
   const auto fit = calibrate_gravity_norm(poses_of(s, u, 1e-4, 0.0, rng));
   ASSERT_TRUE(fit.ok()) << fit.status().message();
@@ -198,6 +199,7 @@ TEST(AnyRecording, PosesWithoutAnXyTiltHoldOnlySkewXy) {
 TEST(AnyRecording, MisfitIsEstimatedAndWidensSigma) {
   std::mt19937_64 rng(31);
   double z2 = 0.0, misfit = 0.0;
+  std::size_t dropped = 0;
   int count = 0;
   const int runs = test::repetitions(40, 10);
   for (int run = 0; run < runs; ++run) {
@@ -206,7 +208,7 @@ TEST(AnyRecording, MisfitIsEstimatedAndWidensSigma) {
     for (int i = 0; i < 24; ++i) u.push_back(random_unit(rng));
     const auto fit = calibrate_gravity_norm(poses_of(s, u, 2e-5, 1e-3, rng));
     ASSERT_TRUE(fit.ok()) << fit.status().message();
-    EXPECT_TRUE(fit->dropped.empty()) << fit->dropped.size() << " misfit " << fit->misfit;
+    dropped += fit->dropped.size();
     misfit += fit->misfit;
     for (int i = 0; i < 3; ++i) {
       const double e = (fit->bias[i] - s.b[i]) / fit->bias_sigma[i];
@@ -214,6 +216,10 @@ TEST(AnyRecording, MisfitIsEstimatedAndWidensSigma) {
       ++count;
     }
   }
+  // A pose of 24 beyond 5 robust σ: rare with Gaussian misfit, not never.
+  EXPECT_LE(dropped, static_cast<std::size_t>(runs) * 24 / 200);
+  std::printf("misfit %.3f mg (truth 1), RMS bias error/sigma %.2f, %zu poses dropped\n",
+              misfit / runs * 1e3, std::sqrt(z2 / count), dropped);
   EXPECT_NEAR(misfit / runs, 1e-3, 0.15e-3);
   EXPECT_NEAR(std::sqrt(z2 / count), 1.0, test::widened(0.3, 40, runs));
 }

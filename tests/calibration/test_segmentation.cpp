@@ -146,7 +146,17 @@ TEST(Segmentation, ThirtyPosesWithSwingsAndGlitches) {
   double rms_plain = 0.0;
   check(r, *plain, &none, &rms_plain, /*strict=*/false);
   EXPECT_EQ(none, 0);
-  EXPECT_LT(rms_z, rms_plain);
+  // The plain means' σ (batch means) own up to the tail's bias, so the fit
+  // shows in the errors themselves, not in error/σ.
+  const auto rms_error = [&r](const std::vector<RecordedPose>& poses) {
+    double e2 = 0.0;
+    for (std::size_t i = 0; i < poses.size(); ++i)
+      for (int a = 0; a < 3; ++a) e2 += std::pow(poses[i].mean[a] - r.poses[i].g[a], 2);
+    return std::sqrt(e2 / (3.0 * static_cast<double>(poses.size())));
+  };
+  EXPECT_LT(rms_error(*got), rms_error(*plain));
+  EXPECT_LT(rms_z, 1.5);
+  EXPECT_LT(rms_plain, 1.5);  // honest too, only larger
 }
 
 TEST(Segmentation, ThirtyPosesWithoutSwings) {

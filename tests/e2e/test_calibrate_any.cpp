@@ -57,8 +57,7 @@ TEST_F(CalibrateAny, UnsignedCountsCalibrateAsTheSameRecordingInG) {
   const auto cc = accelcal::io::read_calibration(path("counts.json").string());
   EXPECT_EQ(cc.poses, cg.poses);
   for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR((cc.three.bias[i] - 32768) / 3300, cg.three.bias[i],
-                1e-2 * cg.three.bias_sigma[i]);
+    EXPECT_NEAR((cc.three.bias[i] - 32768) / 3300, cg.three.bias[i], 1e-2 * cg.three.bias_sigma[i]);
     EXPECT_NEAR(cc.three.scale[i] / 3300, cg.three.scale[i], 1e-2 * cg.three.scale_sigma[i]);
     EXPECT_NEAR(cc.three.bias_sigma[i] / 3300, cg.three.bias_sigma[i],
                 1e-2 * cg.three.bias_sigma[i]);

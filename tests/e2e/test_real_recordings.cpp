@@ -12,7 +12,9 @@
 namespace accelcal_e2e {
 namespace {
 
-fs::path real_dir() { return fs::path(ACCELCAL_SOURCE_DIR) / ".." / "shared" / "real"; }
+fs::path real_dir() {
+  return fs::path(ACCELCAL_SOURCE_DIR) / ".." / "shared" / "real";
+}
 
 class RealRecordings : public ToolTest {
  protected:
@@ -40,7 +42,8 @@ TEST_F(RealRecordings, ImucalSixSideSessionInRawCounts) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("held at 0: skew_xy, skew_xz, skew_yz"), std::string::npos) << r.out;
   const auto cal = accelcal::io::read_calibration(path("cal.json").string());
-  EXPECT_EQ(cal.poses, 6);
+  // The six faces, and the still stretches at the ends of the rotations.
+  EXPECT_GE(cal.poses, 6);
   const double b[3] = {-6.0, -48.3, -29.0}, k[3] = {208.5, 208.0, 214.8};
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(cal.three.bias[i], b[i], 10.0) << i;
@@ -54,7 +57,9 @@ TEST_F(RealRecordings, ImucalFerrarisSessionInMetresPerSecondSquared) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto cal = accelcal::io::read_calibration(path("cal.json").string());
   EXPECT_GE(cal.poses, 6);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(cal.three.scale[i], 9.81, 0.2) << i;
+  // In m/s² by a nominal factor: its z axis reads 2-3 % high, like the raw
+  // session's (2107 counts per g against 2046 and 2040).
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(cal.three.scale[i], 9.81, 0.35) << i;
 }
 
 // An MPU-6050 at ±2 g in counts, four metadata lines before the header, no
@@ -65,6 +70,7 @@ TEST_F(RealRecordings, Mpu6050SessionWithMetadataAndNoTime) {
   const Outcome r = run("calibrate --input " + file("mpu6050_tomisuarez2_calibration.csv") +
                         " --rate 100 --unit counts --out cal.json");
   ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("held at 0: skew_xy"), std::string::npos) << r.out;
   const auto cal = accelcal::io::read_calibration(path("cal.json").string());
   const double b[3] = {711.5, -358.5, -1840.1};
   for (int i = 0; i < 3; ++i) {

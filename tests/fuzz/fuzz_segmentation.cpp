@@ -202,8 +202,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto found = cal::segment_recording(t, readings, options);
   // For writing seeds: what the stream came to.
   if (std::getenv("ACCELCAL_FUZZ_VERBOSE") != nullptr) {
-    std::fprintf(stderr, "%ld samples, %ld axes, valid %d: %zu poses\n", static_cast<long>(n),
-                 static_cast<long>(k), valid ? 1 : 0, found.ok() ? found->size() : 0U);
+    std::fprintf(stderr, "%ld samples, %ld axes, valid %d: %zu poses %s\n", static_cast<long>(n),
+                 static_cast<long>(k), valid ? 1 : 0, found.ok() ? found->size() : 0U,
+                 found.ok() ? "" : found.status().message());
     if (found.ok()) {
       for (const cal::RecordedPose& p : *found) {
         std::fprintf(stderr, "  [%zu, %zu] t %.17g .. %.17g, mean[0] %.17g%s\n", p.first, p.last,

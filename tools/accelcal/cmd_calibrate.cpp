@@ -444,9 +444,9 @@ void set_faces(std::vector<PoseEstimate>& poses) {
     u.cwiseAbs().maxCoeff(&axis);
     const double off = std::acos(std::min(1.0, std::abs(u[axis]))) / kDeg;
     if (!(off <= kMaxOffFaceDeg))
-      throw ToolError(kExitBadInput, "--faces: pose " + std::to_string(p.label) + " (t = " +
-                                         fixed(p.t_begin, 2) + " s) is " + fixed(off, 1) +
-                                         " deg from the nearest face (at most " +
+      throw ToolError(kExitBadInput, "--faces: pose " + std::to_string(p.label) +
+                                         " (t = " + fixed(p.t_begin, 2) + " s) is " +
+                                         fixed(off, 1) + " deg from the nearest face (at most " +
                                          fixed(kMaxOffFaceDeg, 0) +
                                          "); --faces needs each pose on a face of the board");
     p.known = Eigen::Vector3d::Zero();
@@ -460,7 +460,8 @@ std::string checks_text(const nlohmann::ordered_json& extra) {
   std::string s;
   if (extra.contains("fixed") && !extra["fixed"].empty()) {
     std::string names;
-    for (const auto& n : extra["fixed"]) names += (names.empty() ? "" : ", ") + n.get<std::string>();
+    for (const auto& n : extra["fixed"])
+      names += (names.empty() ? "" : ", ") + n.get<std::string>();
     s += "  held at 0: " + names +
          " (the poses cannot determine them; the rest is calibrated without them)\n";
   }
@@ -469,11 +470,17 @@ std::string checks_text(const nlohmann::ordered_json& extra) {
          " mg per pose: the poses scatter beyond their noise; the 1 sigma values include it\n";
   }
   if (extra.contains("held_out_norm_rms")) {
-    if (extra["held_out_norm_rms"].is_number())
+    if (extra["held_out_norm_rms"].is_number()) {
       s += "  held out: a pose left out of the fit is predicted to " +
            fixed(extra["held_out_norm_rms"].get<double>() * 1000.0, 3) +
-           " mg RMS in |g| (the error to expect on the next pose's norm)\n";
-    else
+           " mg RMS in |g| (the error to expect on the next pose's norm)";
+      const auto n = extra.value("held_out_poses", std::size_t{0});
+      const auto used = extra.value("pose_residuals", nlohmann::ordered_json::array()).size() -
+                        extra.value("poses_dropped", nlohmann::ordered_json::array()).size();
+      if (n > 0 && n < used)
+        s += "; " + std::to_string(n) + " poses: the others the fit cannot do without";
+      s += "\n";
+    } else
       s += "  no spare poses: as many poses as parameters, so the result cannot be checked by its "
            "own data (add poses)\n";
   }
@@ -531,9 +538,9 @@ int run_calibrate(const CalibrateOptions& o) {
   std::string method = o.method;
   if (o.faces) {
     if (rec.axes() != 3 || fixture || (method != "auto" && method != "known-orientation"))
-      throw ToolError(kExitBadInput,
-                      rec.source + ": --faces is for a 3-axis recording without ref columns, "
-                                   "calibrated by known orientations");
+      throw ToolError(kExitBadInput, rec.source +
+                                         ": --faces is for a 3-axis recording without ref columns, "
+                                         "calibrated by known orientations");
     method = "known-orientation";
   }
   if (method == "auto") method = fixture ? "known-orientation" : "gravity-norm";

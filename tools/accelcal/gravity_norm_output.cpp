@@ -42,6 +42,7 @@ void set_gravity_norm(const calibration::GravityNormResult& fit, io::Calibration
     extra["held_out_norm_rms"] = fit.held_out_norm_rms;
   else
     extra["held_out_norm_rms"] = nullptr;
+  extra["held_out_poses"] = fit.held_out_poses;
 }
 
 }  // namespace accelcal::tool

@@ -390,9 +390,8 @@ bool diagnose(const Params& p, const std::vector<Eigen::Vector3d>& r, double sig
       diag->worst_determined.push_back(kGravityNormParamNames[static_cast<std::size_t>(i)]);
     }
   }
-  const bool determined =
-      diag->worst_determined.empty() &&
-      r.size() >= kGravityNormParams - static_cast<std::size_t>(p.held.count());
+  const bool determined = diag->worst_determined.empty() &&
+                          r.size() >= kGravityNormParams - static_cast<std::size_t>(p.held.count());
   if (diag->worst_determined.empty()) {
     for (std::size_t k = 0; k < 3; ++k) {
       diag->worst_determined.push_back(kGravityNormParamNames[static_cast<std::size_t>(order[k])]);
@@ -607,10 +606,11 @@ bool hold_undetermined_skews(const std::vector<Eigen::Vector3d>& r, double sigma
 }
 
 // RMS over the used poses of the norm error each would have under a fit
-// without it (linearised, docs/calibration.md); NaN without spare poses.
+// without it (linearised, docs/calibration.md), over the `predicted` poses
+// the rest determine without them; NaN without spare poses.
 double held_out_rms(const Params& p, const std::vector<Eigen::Vector3d>& r,
                     const std::vector<double>& dt, const std::vector<double>& sigma,
-                    bool fit_temperature) {
+                    bool fit_temperature, std::size_t* predicted) {
   const auto m = static_cast<Eigen::Index>(r.size());
   Eigen::MatrixXd j(m, fit_temperature ? 12 : 9);
   std::vector<double> e(r.size());
@@ -623,8 +623,13 @@ double held_out_rms(const Params& p, const std::vector<Eigen::Vector3d>& r,
   }
   const std::vector<double> loo = held_out_residuals(j, e);
   double ss = 0.0;
-  for (double x : loo) ss += x * x;
-  return std::sqrt(ss / static_cast<double>(loo.size()));
+  *predicted = 0;
+  for (double x : loo) {
+    if (!std::isfinite(x)) continue;
+    ss += x * x;
+    ++*predicted;
+  }
+  return *predicted > 0 ? std::sqrt(ss / static_cast<double>(*predicted)) : std::nan("");
 }
 
 }  // namespace
@@ -1033,7 +1038,7 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
   res.poses_used = used.size();
   for (std::size_t i : used) res.samples_used += obs[i].samples;
   res.misfit = tau;
-  res.held_out_norm_rms = held_out_rms(p, ruc, subset_dt(used), su, fit_t);
+  res.held_out_norm_rms = held_out_rms(p, ruc, subset_dt(used), su, fit_t, &res.held_out_poses);
   res.fixed = held_names(p.held);
   for (std::size_t k = 0; k < 3; ++k) {
     const std::string name = kGravityNormParamNames[6 + k];

@@ -129,6 +129,10 @@ struct GravityNormResult {
   /// error under the fit without it (linearised). NaN when the poses leave
   /// no degrees of freedom: the result cannot be checked by its own data.
   double held_out_norm_rms = std::numeric_limits<double>::quiet_NaN();
+  /// The poses behind held_out_norm_rms: those the others determine the fit
+  /// without (leverage ≤ 0.99); a pose the fit cannot do without (the only
+  /// one facing its way) has no prediction.
+  std::size_t held_out_poses = 0;
   /// Parameters the poses cannot determine, held at 0 (skew_xy, skew_xz,
   /// skew_yz); their skew and skew_sigma are 0.
   std::vector<std::string> fixed;

@@ -534,6 +534,7 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
     }
     out.fit.chi2 = chi2;
     out.fit.dof = static_cast<int>(used.size()) * Model::kD - params;
+    out.fit.dropped = dropped;
     return out;
   }
 
@@ -611,9 +612,18 @@ Result<EngineResult<Model>> run_estimating(const std::vector<PoseData>& d, Setti
   const bool refused_for_geometry =
       !exact.ok() && exact.status().code() == StatusCode::kRankDeficient;
   if (!estimate || set.prior_sigma > 0.0 || refused_for_geometry) return exact;
-  if (exact.ok() && (exact->fit.dof <= 0 ||
-                     exact->fit.chi2 <= chi2_quantile_99(static_cast<double>(exact->fit.dof)))) {
-    return exact;
+  // An exact fixture must pass at 95 %: a fixture error left out biases every
+  // pose alike, and 99 % let through fits several σ off (docs/calibration.md).
+  const bool exact_fits =
+      exact.ok() && (exact->fit.dof <= 0 ||
+                     exact->fit.chi2 <= chi2_quantile_95(static_cast<double>(exact->fit.dof)));
+  if (exact_fits && exact->fit.dropped.empty()) return exact;
+  // Poses the exact fit drops far beyond any fixture error (a pose that
+  // moved: tens of σ) stay dropped; the rest the prior must reconcile.
+  constexpr double kMovedZ = 20.0;
+  std::size_t moved = 0;
+  if (exact.ok()) {
+    for (std::size_t i : exact->fit.dropped) moved += exact->fit.pose_residuals[i] > kMovedZ;
   }
   double lo = 1e-4 * kDeg, hi = 10.0 * kDeg;
   for (int iter = 0; iter < 24; ++iter) {
@@ -622,7 +632,7 @@ Result<EngineResult<Model>> run_estimating(const std::vector<PoseData>& d, Setti
     trial.full = false;
     const Result<EngineResult<Model>> r = run<Model>(d, trial, what, nullptr);
     // A failed trial means the prior is still too tight to reconcile the poses.
-    if (!r.ok() || r->fit.chi2 > r->fit.dof) {
+    if (!r.ok() || r->fit.chi2 > r->fit.dof || r->fit.dropped.size() > moved) {
       lo = set.prior_sigma;
     } else {
       hi = set.prior_sigma;
@@ -632,6 +642,9 @@ Result<EngineResult<Model>> run_estimating(const std::vector<PoseData>& d, Setti
   set.prior_sigma = hi;  // the wider end: never understate the uncertainty
   Result<EngineResult<Model>> r = run<Model>(d, set, what, diagnostics);
   if (r.ok()) r->fit.orientation_sigma_estimated = true;
+  // An exact fit that fits only by dropping poses: those poses may be the
+  // fixture's error rather than outliers. The estimate wins if it keeps more.
+  if (exact_fits && (!r.ok() || r->fit.dropped.size() >= exact->fit.dropped.size())) return exact;
   return r;
 }
 
@@ -787,8 +800,8 @@ Result<Axis2KnownResult> calibrate_axis2_known(const std::vector<KnownPose2>& po
   static_cast<KnownOrientationFit&>(r) = std::move(e->fit);
   r.temperature.reference_c = t_ref;
   const auto wrap = [](double a) { return std::remainder(a, 2.0 * kPi); };
-  r.params = {e->p[0],          e->p[1] + frame.centre.x(), wrap(e->p[2]),
-              e->p[3],          e->p[4] + frame.centre.z(), wrap(e->p[5])};
+  r.params = {e->p[0], e->p[1] + frame.centre.x(), wrap(e->p[2]),
+              e->p[3], e->p[4] + frame.centre.z(), wrap(e->p[5])};
   r.sigma = {sigma_of(r.covariance, 0), sigma_of(r.covariance, 1), sigma_of(r.covariance, 2),
              sigma_of(r.covariance, 3), sigma_of(r.covariance, 4), sigma_of(r.covariance, 5)};
   return r;

@@ -164,6 +164,32 @@ double batch_sigma(const Eigen::MatrixXd& y, const std::vector<Eigen::Index>& ro
   return std::max(batch, white);
 }
 
+// The per-sample σ of axis a where a settling swing has died out (the pose's
+// second half), and how much correlation (repeated rows, coloured noise)
+// widens a mean's σ beyond the white-noise one there (≥ 1). A swing still in
+// the first half must not count as correlated noise: a fit removes it.
+struct SettledNoise {
+  double per_sample = 0.0;
+  double widen = 1.0;
+};
+SettledNoise settled_noise(const Eigen::MatrixXd& x, const std::vector<Eigen::Index>& rows,
+                           Eigen::Index a) {
+  const std::vector<Eigen::Index> late(rows.begin() + static_cast<std::ptrdiff_t>(rows.size() / 2),
+                                       rows.end());
+  SettledNoise out;
+  if (late.size() < 2) return out;
+  double sum = 0.0, sum2 = 0.0;
+  for (Eigen::Index i : late) sum += x(i, a);
+  const double mean = sum / static_cast<double>(late.size());
+  for (Eigen::Index i : late) sum2 += (x(i, a) - mean) * (x(i, a) - mean);
+  const double sd = std::sqrt(sum2 / static_cast<double>(late.size() - 1));
+  if (!(sd > 0.0)) return out;
+  const double n = static_cast<double>(late.size());
+  out.widen = std::max(1.0, batch_sigma(x, late, a, sd) * std::sqrt(n) / sd);
+  out.per_sample = sd * out.widen;
+  return out;
+}
+
 // What no averaging removes: the rounding when the noise is under half a
 // step (Sheppard: s² < q²/12 + q²/4), and 1e-6 of the recording's scale.
 double sigma_floor(double noise, double step) {
@@ -245,7 +271,14 @@ Result<std::vector<RecordedPose>> segment_recording(
   if (clipping) {
     rs.centre.setConstant(median_of(std::vector<double>(rs.centre.data(), rs.centre.data() + k)));
   }
-  const Eigen::MatrixXd x = (readings.rowwise() - rs.centre.transpose()) / rs.scale;
+  Eigen::MatrixXd x = (readings.rowwise() - rs.centre.transpose()) / rs.scale;
+  if (!x.allFinite() || !std::isfinite(rs.scale)) {
+    // Readings near the double range overflow a difference: scale them only.
+    rs.centre.setZero();
+    rs.scale = std::max(1.0, readings.cwiseAbs().maxCoeff());
+    rs.step.setZero();
+    x = readings / rs.scale;
+  }
   const Eigen::VectorXd step = rs.step / rs.scale;
   const Eigen::VectorXd origin =
       ((options.zero_reading.size() == k ? options.zero_reading : Eigen::VectorXd::Zero(k)) -
@@ -467,11 +500,12 @@ Result<std::vector<RecordedPose>> segment_recording(
         for (Eigen::Index a = 0; a < k; ++a) {
           const double o = f->axes[static_cast<std::size_t>(a)].offset +
                            (gnorm > 0.0 ? radial_bias * gvec[a] / gnorm : 0.0);
-          // The fit's σ assumes independent samples: widened as the batch
-          // means widened the plain mean's (repeated rows, correlated noise).
-          const double per_sample = stat[a] * std::sqrt(m);
-          const double widen = pose.noise[a] > 0.0 ? per_sample / pose.noise[a] : 1.0;
-          const double s = f->axes[static_cast<std::size_t>(a)].offset_sigma * widen;
+          // The fit's σ assumes independent samples: widened by what batch
+          // means show of repeated rows and correlated noise once settled.
+          const SettledNoise settled = settled_noise(x, kept, a);
+          const double per_sample =
+              settled.per_sample > 0.0 ? settled.per_sample : stat[a] * std::sqrt(m);
+          const double s = f->axes[static_cast<std::size_t>(a)].offset_sigma * settled.widen;
           pose.mean[a] = o;
           pose.mean_sigma[a] = s;
           // With the settled rest: inverse-variance weighted (its σ from the

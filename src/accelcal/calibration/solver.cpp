@@ -11,7 +11,14 @@
 namespace accelcal::calibration {
 
 double chi2_quantile_99(double dof) {
-  const double z = 2.326347874;  // the standard normal's 99 % quantile
+  return chi2_quantile(dof, 2.326347874);
+}
+
+double chi2_quantile_95(double dof) {
+  return chi2_quantile(dof, 1.644853627);
+}
+
+double chi2_quantile(double dof, double z) {
   const double a = 2.0 / (9.0 * dof);
   const double t = 1.0 - a + z * std::sqrt(a);
   return dof * t * t * t;
@@ -143,7 +150,11 @@ std::vector<double> held_out_residuals(const Eigen::MatrixXd& jacobian,
   const Eigen::MatrixXd u = svd.matrixU().leftCols(rank);
   for (Eigen::Index i = 0; i < m; ++i) {
     const double h = u.row(i).squaredNorm();
-    if (h < 1.0 - 1e-9) out[static_cast<std::size_t>(i)] = residuals[static_cast<std::size_t>(i)] / (1.0 - h);
+    // Above kMaxLeverage the fit without observation i is all but
+    // undetermined: there is no prediction to judge it by.
+    constexpr double kMaxLeverage = 0.99;
+    if (h < kMaxLeverage)
+      out[static_cast<std::size_t>(i)] = residuals[static_cast<std::size_t>(i)] / (1.0 - h);
   }
   return out;
 }

@@ -82,8 +82,12 @@ bool fits_temperature(TemperatureModel model, double min_span_c, const std::vect
 /// `dof` degrees of freedom (1 when dof ≤ 0).
 double covariance_factor(CovarianceScaling scaling, double chi2, int dof);
 
-/// Wilson–Hilferty approximation of the 99 % quantile of χ²(dof), dof > 0.
+/// Wilson–Hilferty approximation of the quantile of χ²(dof), dof > 0, at the
+/// standard normal's quantile z (2.326 for 99 %, 1.645 for 95 %).
+double chi2_quantile(double dof, double z);
+/// chi2_quantile at 99 % and 95 %.
 double chi2_quantile_99(double dof);
+double chi2_quantile_95(double dof);
 
 /// Median of |v| (v taken by value: it is reordered). 0 for an empty v.
 double median_abs(std::vector<double> v);
@@ -109,7 +113,8 @@ double misfit_sigma(const std::vector<double>& residuals, const std::vector<doub
 /// weighted hat matrix's leverage — to first order the residual of
 /// observation i under the fit without it, in the residuals' unit. NaN for every entry when there
 /// are no more rows than columns, and for a row the fit needs to be
-/// determined at all (h_ii = 1).
+/// determined at all (h_ii > 0.99: without it the fit is all but
+/// undetermined).
 std::vector<double> held_out_residuals(const Eigen::MatrixXd& jacobian,
                                        const std::vector<double>& residuals);
 

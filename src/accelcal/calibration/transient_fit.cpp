@@ -415,8 +415,8 @@ Result<TransientFit> fit_transient(const Eigen::Ref<const Eigen::VectorXd>& t,
   // Polish the two best candidates; keep the lower cost.
   std::unique_ptr<CeresFit> best_fit;
   for (std::size_t i = 0; i < starts.size() && i < 2; ++i) {
-    std::unique_ptr<CeresFit> f = run_ceres(tau, centred, Eigen::RowVectorXd::Zero(k), starts[i],
-                                            options.max_iterations);
+    std::unique_ptr<CeresFit> f =
+        run_ceres(tau, centred, Eigen::RowVectorXd::Zero(k), starts[i], options.max_iterations);
     ++fit.starts;
     if (f->converged && (!best_fit || f->cost < best_fit->cost)) best_fit = std::move(f);
   }
