@@ -18,3 +18,13 @@ if(TARGET accelcal::calibration AND TARGET accelcal::simulation)
   target_link_libraries(bench_guide PRIVATE accelcal::calibration accelcal::simulation)
   accelcal_host_warnings(bench_guide)
 endif()
+
+# Issue 18 item 8: the held-out norm error on real recordings (../shared/real), accelcal against
+# plain 9- and 6-parameter fits, with the tool's own pose finding.
+if(TARGET accelcal::calibration AND TARGET accelcal::io)
+  add_executable(bench_real bench_real.cpp ${PROJECT_SOURCE_DIR}/tools/accelcal/poses.cpp)
+  target_link_libraries(bench_real PRIVATE accelcal::calibration accelcal::io)
+  target_include_directories(bench_real PRIVATE ${PROJECT_SOURCE_DIR}/tools/accelcal)
+  target_compile_definitions(bench_real PRIVATE ACCELCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  accelcal_host_warnings(bench_real)
+endif()

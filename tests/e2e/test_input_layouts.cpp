@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../support/real_data.hpp"
 #include "accelcal/io/recording.hpp"
 #include "tool_test.hpp"
 
@@ -196,14 +197,7 @@ TEST_F(InputLayouts, RefusalsNameTheWayOut) {
 
 // --- the real recordings, through the tool ------------------------------
 
-std::filesystem::path real_dir() {
-  return std::filesystem::path(ACCELCAL_SOURCE_DIR "/../shared/real");
-}
-
-bool in_ci() {
-  const char* ci = std::getenv("CI");
-  return ci != nullptr && std::string(ci) == "true";
-}
+using accelcal::test::real_dir;
 
 // A 3-axis calibration that changes nothing: apply then shows what was read.
 const char* const kIdentity =
@@ -227,14 +221,6 @@ class RealRecordings : public accelcal_e2e::ToolTest {
     EXPECT_TRUE(contains(out, "\n" + first_row)) << out.substr(0, 300);
   }
 };
-
-#define ACCELCAL_NEED_REAL_DATA()                                                      \
-  do {                                                                                 \
-    if (!std::filesystem::is_directory(real_dir())) {                                  \
-      if (in_ci()) FAIL() << real_dir() << " is missing, and CI needs the real data";  \
-      GTEST_SKIP() << "no real recordings at " << real_dir() << " (not a team clone)"; \
-    }                                                                                  \
-  } while (false)
 
 TEST_F(RealRecordings, Mpu6050) {
   ACCELCAL_NEED_REAL_DATA();

@@ -6,34 +6,27 @@
 #include <cstdlib>
 #include <string>
 
+#include "../support/real_data.hpp"
 #include "accelcal/io/calibration_json.hpp"
 #include "tool_test.hpp"
 
 namespace accelcal_e2e {
 namespace {
 
-fs::path real_dir() {
-  return fs::path(ACCELCAL_SOURCE_DIR) / ".." / "shared" / "real";
-}
-
 class RealRecordings : public ToolTest {
  protected:
   void SetUp() override {
     ToolTest::SetUp();
-    if (fs::is_directory(real_dir())) return;
-    const char* ci = std::getenv("CI");
-    if (ci != nullptr && std::string(ci) == "true")
-      FAIL() << real_dir() << " is missing: CI must run the real recordings";
-    GTEST_SKIP() << "no real recordings at " << real_dir()
-                 << " (they are not part of a clone; see docs/development.md)";
+    ACCELCAL_NEED_REAL_DATA();
   }
   std::string file(const std::string& name) const {
-    return "'" + (real_dir() / name).string() + "'";
+    return "'" + (accelcal::test::real_dir() / name).string() + "'";
   }
 };
 
 // An IMU's six-side session in raw counts (about 2040 per g), rows grouped by
-// part: six poses, bias and scale, skews held. imucal's Ferraris calibration
+// part: the six faces and the rests in its rotations; bias and scale, the
+// skews held. imucal's Ferraris calibration
 // of the same session (imucal_example_cal.json) has b_a = (−6.0, −48.3, −29.0)
 // counts and K_a = (208.5, 208.0, 214.8) counts per m/s².
 TEST_F(RealRecordings, ImucalSixSideSessionInRawCounts) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/real_data.hpp"
 #include "accelcal/io/recording.hpp"
 #include "io_test_util.hpp"
 
@@ -331,22 +332,7 @@ TEST(io_InputLayouts, ContractTimeStillMustNotDecrease) {
 
 // ../shared/real beside the source tree: present for CI and the team, not
 // in a user's clone. Missing, the tests skip; in CI (CI=true) they fail.
-std::filesystem::path real_dir() {
-  return std::filesystem::path(ACCELCAL_SOURCE_DIR "/../shared/real");
-}
-
-bool in_ci() {
-  const char* ci = std::getenv("CI");
-  return ci != nullptr && std::string(ci) == "true";
-}
-
-#define ACCELCAL_NEED_REAL_DATA()                                                      \
-  do {                                                                                 \
-    if (!std::filesystem::is_directory(real_dir())) {                                  \
-      if (in_ci()) FAIL() << real_dir() << " is missing, and CI needs the real data";  \
-      GTEST_SKIP() << "no real recordings at " << real_dir() << " (not a team clone)"; \
-    }                                                                                  \
-  } while (false)
+using accelcal::test::real_dir;
 
 TEST(io_InputLayouts, RealMpu6050WithMetadataAndGyroscope) {
   ACCELCAL_NEED_REAL_DATA();

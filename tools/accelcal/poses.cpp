@@ -228,24 +228,26 @@ std::vector<PoseEstimate> find_poses_pulled_to(const io::Recording& rec,
 }  // namespace
 
 std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::string>& warnings) {
-  std::vector<std::string> first_warnings;
-  std::vector<PoseEstimate> poses = find_poses_pulled_to(rec, first_warnings, {});
   // A swing pulls a reading towards the reading at zero g: the centre of the
-  // poses' sphere, not 0 (raw counts sit around 32768). Where a swing was
-  // fitted, the poses are found again with that centre (docs/calibration.md).
-  const bool swings = std::any_of(poses.begin(), poses.end(),
-                                  [](const PoseEstimate& p) { return p.transient_fitted; });
-  std::vector<Eigen::Vector3d> means;
-  for (const PoseEstimate& p : poses) means.push_back(p.mean);
-  const calibration::ReadingFrame frame = calibration::reading_frame(means, rec.axes());
-  if (!swings || rec.axes() == 1 || !frame.fitted) {
-    warnings.insert(warnings.end(), first_warnings.begin(), first_warnings.end());
-    return poses;
+  // readings' sphere, not 0 (raw counts sit around 32768). A sphere fit to
+  // up to 2000 evenly spaced samples finds it (most samples are still; any
+  // unit and offset give the same centre, mapped).
+  Eigen::VectorXd zero;
+  if (rec.axes() >= 2 && rec.size() > 0) {
+    const std::size_t step = std::max<std::size_t>(1, rec.size() / 2000);
+    std::vector<Eigen::Vector3d> points;
+    for (std::size_t i = 0; i < rec.size(); i += step) {
+      Eigen::Vector3d p(rec.ax[i], rec.axes() == 3 ? rec.ay[i] : 0.0, rec.az[i]);
+      if (p.allFinite()) points.push_back(p);
+    }
+    const calibration::ReadingFrame frame = calibration::reading_frame(points, rec.axes());
+    if (frame.fitted) {
+      zero.resize(rec.axes());
+      zero[0] = frame.centre.x();
+      if (rec.axes() == 2) zero[1] = frame.centre.z();
+      if (rec.axes() == 3) zero.tail<2>() = frame.centre.tail<2>();
+    }
   }
-  Eigen::VectorXd zero(rec.axes());
-  zero[0] = frame.centre.x();
-  if (rec.axes() == 2) zero[1] = frame.centre.z();
-  if (rec.axes() == 3) zero.tail<2>() = frame.centre.tail<2>();
   return find_poses_pulled_to(rec, warnings, zero);
 }
 
