@@ -805,7 +805,7 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
   const auto robust_misfit = [&](const Params& at) {
     // A median says little about the spread with few spare poses: then the
     // poses' own σ, scaled by the robust scatter, judge as before.
-    constexpr int kMinSpare = 8;
+    constexpr int kMinSpare = 4;
     if (static_cast<int>(used.size()) - np < kMinSpare) return 0.0;
     const std::vector<Eigen::Vector3d> rc = corrected(at, used);
     std::vector<double> e(used.size());
