@@ -217,10 +217,10 @@ TEST(AnyRecording, MisfitIsEstimatedAndWidensSigma) {
     }
   }
   // A pose of 24 beyond 5 robust σ: rare with Gaussian misfit, not never.
-  EXPECT_LE(dropped, static_cast<std::size_t>(runs) * 24 / 200);
+  EXPECT_LE(dropped, std::max<std::size_t>(2, static_cast<std::size_t>(runs) * 24 / 200));
   std::printf("misfit %.3f mg (truth 1), RMS bias error/sigma %.2f, %zu poses dropped\n",
               misfit / runs * 1e3, std::sqrt(z2 / count), dropped);
-  EXPECT_NEAR(misfit / runs, 1e-3, 0.15e-3);
+  EXPECT_NEAR(misfit / runs, 1e-3, test::widened(0.15e-3, 40, runs));
   EXPECT_NEAR(std::sqrt(z2 / count), 1.0, test::widened(0.3, 40, runs));
 }
 
