@@ -183,8 +183,9 @@ class StaticDetector {
       if (is_outlier(x)) {
         // Not in the window: one glitch must not end the pose. Kept aside:
         // if the run is motion, it is where the next pose may begin.
-        run_t_[outlier_run_] = t;
-        run_x_.col(outlier_run_) = x;
+        const auto slot = static_cast<Eigen::Index>(outlier_run_);
+        run_t_[slot] = t;
+        run_x_.col(slot) = x;
         ++outlier_run_;
         if (outlier_run_ < config_.max_outlier_run) {
           have_last_ = true;
@@ -194,7 +195,9 @@ class StaticDetector {
         // A run this long is motion.
         const std::uint32_t run = outlier_run_;
         end_pose(0);
-        for (std::uint32_t j = 0; j < run; ++j) window_push(run_t_[j], run_x_.col(j));
+        for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(run); ++j) {
+          window_push(run_t_[j], run_x_.col(j));
+        }
         update_floor();
         have_last_ = true;
         last_t_ = t;

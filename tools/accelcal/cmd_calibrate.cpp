@@ -730,7 +730,9 @@ Subcommand register_calibrate(CLI::App& parent) {
                   "columns), known-orientation, gravity-norm")
       ->capture_default_str();
   app->add_option("--gravity", o->gravity,
-                  "local gravity magnitude in the readings' unit (1 for g, 9.80665 for m/s^2)")
+                  "local gravity magnitude in the readings' unit (1 for g, 9.80665 for m/s^2), "
+                  "recorded in the calibration; no result depends on it: every fit solves in "
+                  "the poses' own frame, so raw counts with any offset need no conversion")
       ->capture_default_str();
   app->add_option("--unit", o->unit, "unit of the readings, recorded in the calibration")
       ->capture_default_str();
