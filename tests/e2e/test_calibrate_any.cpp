@@ -167,5 +167,20 @@ TEST_F(CalibrateAny, SixSidesCalibrateAndSayWhatIsHeld) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(cal.three.bias[i], b[i], 1e-3);
 }
 
+// --faces on poses that are not faces is bad input, naming the pose; on a
+// recording with ref columns it is refused too.
+TEST_F(CalibrateAny, FacesRefusesPosesOffEveryFace) {
+  ASSERT_EQ(run("simulate --out rec.csv --seed 4 --no-pose-column").code, 0);
+  Outcome r = run("calibrate --input rec.csv --out cal.json --faces");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("deg from the nearest face"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("cal.json")));
+  ASSERT_EQ(run("simulate --preset mems-3axis --mode fixture --seed 3 --out fx.csv").code, 0);
+  r = run("calibrate --input fx.csv --out cal.json --faces");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--faces is for a 3-axis recording without ref columns"), std::string::npos)
+      << r.err;
+}
+
 }  // namespace
 }  // namespace accelcal_e2e
