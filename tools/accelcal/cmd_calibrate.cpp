@@ -478,7 +478,8 @@ std::string checks_text(const nlohmann::ordered_json& extra) {
       const auto used = extra.value("pose_residuals", nlohmann::ordered_json::array()).size() -
                         extra.value("poses_dropped", nlohmann::ordered_json::array()).size();
       if (n > 0 && n < used)
-        s += "; " + std::to_string(n) + " poses: the others the fit cannot do without";
+        s += ", over " + std::to_string(n) + " of " + std::to_string(used) +
+             " poses (the fit cannot do without the other " + std::to_string(used - n) + ")";
       s += "\n";
     } else
       s += "  no spare poses: as many poses as parameters, so the result cannot be checked by its "
