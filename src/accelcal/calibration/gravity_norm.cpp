@@ -780,10 +780,11 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
   // 2. Robust solve on all poses: Huber (convex) from the algebraic start,
   // then Cauchy (which all but ignores a pose far off); drop the poses that
   // stay far off and repeat.
-  const auto sigmas = [&](const Params& p, const std::vector<std::size_t>& idx) {
+  // The poses' radial σ at p, widened by a misfit (0: their own).
+  const auto sigmas = [&](const Params& p, const std::vector<std::size_t>& idx, double misfit) {
     std::vector<double> s(idx.size());
     for (std::size_t k = 0; k < idx.size(); ++k) {
-      s[k] = std::hypot(radial_sigma(p, obs[idx[k]], options.min_sigma), tau);
+      s[k] = std::hypot(radial_sigma(p, obs[idx[k]], options.min_sigma), misfit);
     }
     return s;
   };
@@ -810,14 +811,13 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
     const std::vector<Eigen::Vector3d> rc = corrected(at, used);
     std::vector<double> e(used.size());
     for (std::size_t k = 0; k < used.size(); ++k) e[k] = pose_error(at, rc[k]);
-    tau = 0.0;
-    return misfit_sigma(e, sigmas(at, used), np, true);
+    return misfit_sigma(e, sigmas(at, used, 0.0), np, true);
   };
   // Huber from the start, the misfit re-estimated between solves: the first,
   // L1-like solve interpolates some poses, so its residuals alone understate
   // the misfit (docs/calibration.md, "The model's misfit").
   for (int it = 0; it < 4; ++it) {
-    std::unique_ptr<Fit> f = solve(current, r, dt, sigmas(current, used), Loss::kHuber, 2.0,
+    std::unique_ptr<Fit> f = solve(current, r, dt, sigmas(current, used, tau), Loss::kHuber, 2.0,
                                    options.max_iterations, fit_t);
     if (f->converged) current = f->p;
     const double before = tau;
@@ -830,7 +830,7 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
   std::vector<std::size_t> dropped;
   for (int round = 0; round < 3; ++round) {
     tau = std::max(tau_start, robust_misfit(current));
-    const std::vector<double> s = sigmas(current, used);
+    const std::vector<double> s = sigmas(current, used, tau);
     // A redescending loss where the scale is known (the poses' own σ); a
     // convex one where it is estimated (the misfit), which a redescending
     // loss would shrink by fitting a subset of the poses.
@@ -846,9 +846,8 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
     const std::vector<Eigen::Vector3d> rc = corrected(current, used);
     std::vector<double> e(used.size()), z(used.size());
     for (std::size_t k = 0; k < used.size(); ++k) e[k] = pose_error(current, rc[k]);
-    tau = 0.0;
-    tau = std::max(tau_start, misfit_sigma(e, sigmas(current, used), np, true));
-    const std::vector<double> s2 = sigmas(current, used);
+    tau = std::max(tau_start, misfit_sigma(e, sigmas(current, used, 0.0), np, true));
+    const std::vector<double> s2 = sigmas(current, used, tau);
     for (std::size_t k = 0; k < used.size(); ++k) z[k] = e[k] / s2[k];
     const double scatter = robust_scatter(z, np);
     std::vector<std::size_t> keep;
@@ -888,14 +887,14 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
     std::vector<double> e(used.size()), z(used.size());
     for (std::size_t k = 0; k < used.size(); ++k) e[k] = pose_error(at, rc[k]);
     tau = 0.0;
-    su = sigmas(at, used);
+    su = sigmas(at, used, 0.0);
     double chi2 = 0.0;
     for (std::size_t k = 0; k < used.size(); ++k) chi2 += (e[k] / su[k]) * (e[k] / su[k]);
     const int dof = static_cast<int>(used.size()) - np;
     const bool misfit = dof > 0 && chi2 > chi2_quantile_99(static_cast<double>(dof));
     if (pass > 0 && !misfit) break;
     if (misfit) tau = misfit_sigma(e, su, np, false);
-    su = sigmas(at, used);
+    su = sigmas(at, used, tau);
     for (std::size_t k = 0; k < used.size(); ++k) z[k] = e[k] / su[k];
     const double scatter = robust_scatter(z, np);
     const Params from = at;
