@@ -886,14 +886,19 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
     const std::vector<Eigen::Vector3d> rc = corrected(at, used);
     std::vector<double> e(used.size()), z(used.size());
     for (std::size_t k = 0; k < used.size(); ++k) e[k] = pose_error(at, rc[k]);
-    tau = 0.0;
+    const double solved_with = tau;
     su = sigmas(at, used, 0.0);
     double chi2 = 0.0;
     for (std::size_t k = 0; k < used.size(); ++k) chi2 += (e[k] / su[k]) * (e[k] / su[k]);
     const int dof = static_cast<int>(used.size()) - np;
     const bool misfit = dof > 0 && chi2 > chi2_quantile_99(static_cast<double>(dof));
-    if (pass > 0 && !misfit) break;
-    if (misfit) tau = misfit_sigma(e, su, np, false);
+    if (pass > 0 && !misfit) {
+      // Fits its own σ now: the last solve's misfit stands, as its σ do.
+      tau = solved_with;
+      su = sigmas(at, used, tau);
+      break;
+    }
+    tau = misfit ? misfit_sigma(e, su, np, false) : 0.0;
     su = sigmas(at, used, tau);
     for (std::size_t k = 0; k < used.size(); ++k) z[k] = e[k] / su[k];
     const double scatter = robust_scatter(z, np);
