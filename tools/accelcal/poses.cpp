@@ -88,11 +88,32 @@ std::string pinned_axes(const io::Recording& rec, const calibration::RecordedPos
   return out;
 }
 
-// find_poses with the settling swing pulling towards `zero` (per axis
-// column; empty: zero).
-std::vector<PoseEstimate> find_poses_pulled_to(const io::Recording& rec,
-                                               std::vector<std::string>& warnings,
-                                               const Eigen::VectorXd& zero) {
+// The reading at zero g, per axis column, that a settling swing pulls a
+// reading towards: the centre of the readings' sphere, not 0 (raw counts sit
+// around 32768). A sphere fit to up to 2000 evenly spaced samples finds it
+// (most samples are still; any unit and offset give the same centre,
+// mapped). Empty (zero) for 1 axis or when the fit is degenerate.
+Eigen::VectorXd zero_g_reading(const io::Recording& rec) {
+  Eigen::VectorXd zero;
+  if (rec.axes() < 2 || rec.size() == 0) return zero;
+  const std::size_t step = std::max<std::size_t>(1, rec.size() / 2000);
+  std::vector<Eigen::Vector3d> points;
+  for (std::size_t i = 0; i < rec.size(); i += step) {
+    Eigen::Vector3d p(rec.ax[i], rec.axes() == 3 ? rec.ay[i] : 0.0, rec.az[i]);
+    if (p.allFinite()) points.push_back(p);
+  }
+  const calibration::ReadingFrame frame = calibration::reading_frame(points, rec.axes());
+  if (!frame.fitted) return zero;
+  zero.resize(rec.axes());
+  zero[0] = frame.centre.x();
+  if (rec.axes() == 2) zero[1] = frame.centre.z();
+  if (rec.axes() == 3) zero.tail<2>() = frame.centre.tail<2>();
+  return zero;
+}
+
+}  // namespace
+
+std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::string>& warnings) {
   // Row ranges to segment, with the label each pose found there gets.
   struct Span {
     std::size_t first, last;
@@ -126,6 +147,7 @@ std::vector<PoseEstimate> find_poses_pulled_to(const io::Recording& rec,
   // shows neither the recording's spread nor, when quiet, its step.
   std::optional<calibration::ReadingScale> scale;
   if (rec.size() > 0) scale = calibration::estimate_reading_scale(readings(rec, 0, rec.size() - 1));
+  const Eigen::VectorXd zero = zero_g_reading(rec);
 
   std::vector<PoseEstimate> poses;
   std::size_t saturated_poses = 0;
@@ -223,32 +245,6 @@ std::vector<PoseEstimate> find_poses_pulled_to(const io::Recording& rec,
                        number(rec.full_scale->high) + ") and were not used");
   }
   return poses;
-}
-
-}  // namespace
-
-std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::string>& warnings) {
-  // A swing pulls a reading towards the reading at zero g: the centre of the
-  // readings' sphere, not 0 (raw counts sit around 32768). A sphere fit to
-  // up to 2000 evenly spaced samples finds it (most samples are still; any
-  // unit and offset give the same centre, mapped).
-  Eigen::VectorXd zero;
-  if (rec.axes() >= 2 && rec.size() > 0) {
-    const std::size_t step = std::max<std::size_t>(1, rec.size() / 2000);
-    std::vector<Eigen::Vector3d> points;
-    for (std::size_t i = 0; i < rec.size(); i += step) {
-      Eigen::Vector3d p(rec.ax[i], rec.axes() == 3 ? rec.ay[i] : 0.0, rec.az[i]);
-      if (p.allFinite()) points.push_back(p);
-    }
-    const calibration::ReadingFrame frame = calibration::reading_frame(points, rec.axes());
-    if (frame.fitted) {
-      zero.resize(rec.axes());
-      zero[0] = frame.centre.x();
-      if (rec.axes() == 2) zero[1] = frame.centre.z();
-      if (rec.axes() == 3) zero.tail<2>() = frame.centre.tail<2>();
-    }
-  }
-  return find_poses_pulled_to(rec, warnings, zero);
 }
 
 }  // namespace accelcal::tool
