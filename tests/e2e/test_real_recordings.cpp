@@ -19,8 +19,14 @@ class RealRecordings : public ToolTest {
     ToolTest::SetUp();
     ACCELCAL_NEED_REAL_DATA();
   }
-  std::string file(const std::string& name) const {
-    return "'" + (accelcal::test::real_dir() / name).string() + "'";
+  // `calibrate` on the real file `name` with `options`: its outcome in `r`,
+  // and the calibration it wrote (a default one when it wrote none).
+  accelcal::io::CalibrationFile calibrate(const std::string& name, const std::string& options,
+                                          Outcome* r) const {
+    const std::string input = "'" + (accelcal::test::real_dir() / name).string() + "'";
+    *r = run("calibrate --input " + input + " " + options + " --out cal.json");
+    if (r->code != 0) return {};
+    return accelcal::io::read_calibration(path("cal.json").string());
   }
 };
 
@@ -30,11 +36,11 @@ class RealRecordings : public ToolTest {
 // of the same session (imucal_example_cal.json) has b_a = (−6.0, −48.3, −29.0)
 // counts and K_a = (208.5, 208.0, 214.8) counts per m/s².
 TEST_F(RealRecordings, ImucalSixSideSessionInRawCounts) {
-  const Outcome r = run("calibrate --input " + file("imucal_annotated_session.csv") +
-                        " --time-column samples --rate 204.8 --unit counts --out cal.json");
+  Outcome r;
+  const auto cal = calibrate("imucal_annotated_session.csv",
+                             "--time-column samples --rate 204.8 --unit counts", &r);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("held at 0: skew_xy, skew_xz, skew_yz"), std::string::npos) << r.out;
-  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
   // The six faces, and the still stretches at the ends of the rotations.
   EXPECT_GE(cal.poses, 6);
   const double b[3] = {-6.0, -48.3, -29.0}, k[3] = {208.5, 208.0, 214.8};
@@ -45,10 +51,10 @@ TEST_F(RealRecordings, ImucalSixSideSessionInRawCounts) {
 }
 
 TEST_F(RealRecordings, ImucalFerrarisSessionInMetresPerSecondSquared) {
-  const Outcome r = run("calibrate --input " + file("imucal_ferraris_session.csv") +
-                        " --time-column n_samples --rate 102.4 --unit m/s^2 --out cal.json");
+  Outcome r;
+  const auto cal = calibrate("imucal_ferraris_session.csv",
+                             "--time-column n_samples --rate 102.4 --unit m/s^2", &r);
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
   EXPECT_GE(cal.poses, 6);
   // In m/s² by a nominal factor: its z axis reads 2-3 % high, like the raw
   // session's (2107 counts per g against 2046 and 2040).
@@ -60,11 +66,10 @@ TEST_F(RealRecordings, ImucalFerrarisSessionInMetresPerSecondSquared) {
 // (Tedaldi's model) has biases (711.5, −358.5, −1840.1) counts and about
 // 16300–16700 counts per g.
 TEST_F(RealRecordings, Mpu6050SessionWithMetadataAndNoTime) {
-  const Outcome r = run("calibrate --input " + file("mpu6050_tomisuarez2_calibration.csv") +
-                        " --rate 100 --unit counts --out cal.json");
+  Outcome r;
+  const auto cal = calibrate("mpu6050_tomisuarez2_calibration.csv", "--rate 100 --unit counts", &r);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("held at 0: skew_xy"), std::string::npos) << r.out;
-  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
   const double b[3] = {711.5, -358.5, -1840.1};
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(cal.three.bias[i], b[i], 150.0) << i;
