@@ -17,7 +17,9 @@
 //
 // Exits 1 when, on some file, accelcal's exact leave-one-out RMS exceeds a
 // plain fit's by more than 5 % over the poses both predict (so it exceeds the
-// better of the two), when accelcal predicts no pose or refuses the all-pose
+// better of the two) and the pose-by-pose difference of the squared errors is
+// more than 2 standard errors above 0 (on ten poses the RMS itself is only
+// known to about 20 %: docs/performance.md), when accelcal predicts no pose or refuses the all-pose
 // fit, or when the recordings are missing and CI=true; exits 0 with a message
 // when they are missing otherwise.
 //
@@ -56,6 +58,7 @@ using accelcal::calibration::GravityNormResult;
 using accelcal::calibration::PoseObservation;
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kLoseBy = 1.05;  // accelcal may be at most 5 % worse than a plain fit
 
 // u = C·(r − b), the calibrated reading in g.
@@ -326,6 +329,26 @@ std::vector<bool> both_predict(const std::vector<Fold>& a, const std::vector<Fol
   return m;
 }
 
+// The mean over the common poses of a_i² − p_i² (the difference of the two
+// squared held-out errors, pose by pose) in units of its standard error: a
+// loss of more than kSignificant is more than the poses' own scatter explains.
+constexpr double kSignificant = 2.0;
+
+double paired_z(const std::vector<Fold>& a, const std::vector<Fold>& p,
+                const std::vector<bool>& mask) {
+  std::vector<double> d;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (mask[i]) d.push_back(a[i].error * a[i].error - p[i].error * p[i].error);
+  if (d.size() < 2) return kNan;
+  double mean = 0.0, ss = 0.0;
+  for (double x : d) mean += x;
+  mean /= static_cast<double>(d.size());
+  for (double x : d) ss += (x - mean) * (x - mean);
+  const double se =
+      std::sqrt(ss / static_cast<double>(d.size() - 1) / static_cast<double>(d.size()));
+  return se > 0.0 ? mean / se : (mean > 0.0 ? kInf : 0.0);
+}
+
 // "3 refused, 10 not converged": why the folds without a prediction have none.
 std::string no_prediction(const std::vector<Fold>& folds) {
   std::vector<std::pair<std::string, int>> counts;
@@ -412,6 +435,13 @@ void print_pose_table(const std::vector<PoseObservation>& poses, const GravityNo
       "  (z: the pose's residual / sigma in accelcal's all-pose fit; then the held-out norm error\n"
       "   ‖C(r − b)‖ − 1 in mg, nan: no prediction; h9, h6: the plain fits'\n"
       "   leverage of the pose in the all-pose fit, 1: the fit cannot do without it)\n");
+  if (all9.ok) {
+    const Eigen::Matrix3d& c = all9.model.C;
+    std::printf(
+        "  plain-9's all-pose cross-axis terms C01/C00 %+.2f %%, C02/C00 %+.2f %%, "
+        "C12/C11 %+.2f %%\n",
+        100.0 * c(0, 1) / c(0, 0), 100.0 * c(0, 2) / c(0, 0), 100.0 * c(1, 2) / c(1, 1));
+  }
 }
 
 // Compares accelcal with each plain fit over the poses both predict.
@@ -429,18 +459,22 @@ void compare(const std::vector<Fold>& a, const std::vector<Fold>& p9, const std:
       continue;
     }
     const double ratio = ra.value / rp.value;
-    const bool lost = !(ratio <= kLoseBy);
+    const double z = paired_z(a, *folds, common);
+    const bool lost = !(ratio <= kLoseBy) && !(z <= kSignificant);
     if (!(ratio <= out.worst_ratio)) {
       out.worst_ratio = ratio;
       char cell[96];
-      std::snprintf(cell, sizeof cell, "%.3f vs %.3f (%s, %zu poses): %.2f", ra.value * 1e3,
-                    rp.value * 1e3, name, ra.predicted, ratio);
+      std::snprintf(cell, sizeof cell, "%.3f vs %.3f (%s, %zu poses): %.2f, z %+.1f",
+                    ra.value * 1e3, rp.value * 1e3, name, ra.predicted, ratio, z);
       out.worst_against = cell;
     }
     std::printf(
-        "  vs %s over the %zu poses both predict: accelcal %.3f mg, %s %.3f mg (ratio %.3f)%s\n",
-        name, ra.predicted, ra.value * 1e3, name, rp.value * 1e3, ratio,
-        lost ? "  <-- accelcal loses by more than 5 %" : "");
+        "  vs %s over the %zu poses both predict: accelcal %.3f mg, %s %.3f mg (ratio %.3f, "
+        "paired z %+.2f)%s\n",
+        name, ra.predicted, ra.value * 1e3, name, rp.value * 1e3, ratio, z,
+        lost              ? "  <-- accelcal loses by more than 5 % and 2 standard errors"
+        : ratio > kLoseBy ? "  (worse by more than 5 %, but within 2 standard errors: a tie)"
+                          : "");
     if (lost) {
       out.pass = false;
       char buf[160];
@@ -450,7 +484,7 @@ void compare(const std::vector<Fold>& a, const std::vector<Fold>& p9, const std:
       out.verdict += buf;
     }
   }
-  if (out.pass) out.verdict = "within 5 % of the better plain fit";
+  if (out.pass) out.verdict = "within 5 % or 2 standard errors of the better plain fit";
 }
 
 FileResult run_file(const fs::path& dir, const Source& src) {
@@ -569,8 +603,9 @@ int main(int argc, char** argv) {
   }
   print_summary(results);
   std::printf(
-      "\n%s  accelcal's exact leave-one-pose-out RMS within 5 %% of the better plain fit "
-      "on every file\n",
+      "\n%s  accelcal's exact leave-one-pose-out RMS within 5 %% of the better plain fit, "
+      "or no worse by more than 2 standard errors of the pose-by-pose difference, on every "
+      "file\n",
       pass ? "PASS" : "FAIL");
   return pass ? 0 : 1;
 }

@@ -3,7 +3,7 @@
 // found only: the calibration itself is tested elsewhere.
 #include <gtest/gtest.h>
 
-#include <regex>
+#include <cctype>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -17,17 +17,25 @@ using accelcal_e2e::slurp;
 
 class Still : public accelcal_e2e::ToolTest {};
 
+// The N of the first "N poses" in text, or -1. (No std::regex: GCC 12 warns
+// inside it under the sanitizers.)
+int poses_said(const std::string& text) {
+  for (std::size_t at = text.find(" poses"); at != std::string::npos;
+       at = text.find(" poses", at + 1)) {
+    std::size_t from = at;
+    while (from > 0 && std::isdigit(static_cast<unsigned char>(text[from - 1])) != 0) --from;
+    if (from < at) return std::stoi(text.substr(from, at - from));
+  }
+  return -1;
+}
+
 // Noise 0.5 mg under an LSB of 3.9 mg: most readings sit on one code for
 // seconds, some toggle between two; none of that is motion.
 TEST_F(Still, QuantisedBelowOneStepFindsEveryPose) {
   Outcome r = run("simulate --out q.csv --lsb 0.0039 --noise 0.0005 --no-pose-column --seed 3");
   ASSERT_EQ(r.code, 0) << r.err;
-  const std::regex made("([0-9]+) poses");
-  std::smatch m;
-  const std::string said = r.out + r.err;
-  ASSERT_TRUE(std::regex_search(said, m, made)) << said;
-  const int poses_made = std::stoi(m[1]);
-  EXPECT_EQ(poses_made, 20);
+  const int poses_made = poses_said(r.out + r.err);
+  EXPECT_EQ(poses_made, 20) << r.out << r.err;
 
   r = run("calibrate --input q.csv --out cal.json");
   int found = -1;
@@ -36,9 +44,7 @@ TEST_F(Still, QuantisedBelowOneStepFindsEveryPose) {
     found = static_cast<int>(cal.at("pose_list").size());
   } else {
     // Refused for another reason: the message counts the poses it had.
-    const std::string text = r.out + r.err;
-    ASSERT_TRUE(std::regex_search(text, m, made)) << text;
-    found = std::stoi(m[1]);
+    found = poses_said(r.out + r.err);
   }
   EXPECT_EQ(found, poses_made) << r.out << r.err;
   EXPECT_EQ((r.out + r.err).find("never keeps still"), std::string::npos) << r.err;
