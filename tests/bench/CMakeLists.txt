@@ -28,3 +28,15 @@ if(TARGET accelcal::calibration AND TARGET accelcal::io)
   target_compile_definitions(bench_real PRIVATE ACCELCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   accelcal_host_warnings(bench_real)
 endif()
+
+# Issue 19: end to end on the test bed's recordings (tests/testbed, written from the physics):
+# `accelcal calibrate` against an oracle told each pose's rows and its swing's form.
+if(TARGET accelcal::calibration AND TARGET accelcal::io AND TARGET accelcal_testbed
+   AND TARGET accelcal)
+  add_executable(bench_extraction bench_extraction.cpp)
+  target_link_libraries(bench_extraction PRIVATE accelcal::calibration accelcal::io
+                                                 accelcal_testbed)
+  target_compile_definitions(bench_extraction PRIVATE "ACCELCAL_TOOL=\"'$<TARGET_FILE:accelcal>'\"")
+  add_dependencies(bench_extraction accelcal)
+  accelcal_host_warnings(bench_extraction)
+endif()
