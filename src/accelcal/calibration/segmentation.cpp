@@ -429,9 +429,11 @@ Result<std::vector<RecordedPose>> segment_recording(
       Eigen::Index tried = -1;
       for (double frac : {0.25, 0.5, 1.0}) {
         const double from = t[i0] - frac * options.max_settle_lookback;
-        const auto j0 =
-            std::max(static_cast<Eigen::Index>(index_at_or_after(t, from)), prev_last + 1);
-        if (j0 + 10 > i0 || j0 == tried) continue;
+        auto j0 = std::max(static_cast<Eigen::Index>(index_at_or_after(t, from)), prev_last + 1);
+        // No room to look back (a labelled pose, or one right after the
+        // last): the swing may start at the pose's first sample; fit it there.
+        if (j0 + 10 > i0) j0 = i0;
+        if (j0 == tried) continue;
         tried = j0;
         std::vector<Eigen::Index> keep;
         keep.reserve(static_cast<std::size_t>(iw - j0 + 1));
