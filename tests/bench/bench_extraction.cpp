@@ -240,6 +240,7 @@ struct Estimate {
   std::string why;
   std::vector<double> value, sigma;  // biases first, then scales
   std::size_t biases = 0;
+  std::string note;  // what the tool's summary said beyond the parameters
 };
 
 std::vector<double> truth_vector(const testbed::SensorTruth& s, std::size_t* biases) {
@@ -365,6 +366,7 @@ Estimate tool(const testbed::Recording& rec, const fs::path& dir, bool verbose) 
     for (int i = 0; i < 3; ++i) e.sigma.push_back(j.at("bias_sigma")[i]);
     for (int i = 0; i < 3; ++i) e.sigma.push_back(j.at("scale_sigma")[i]);
   }
+  if (j.value("fixture_error_estimated", false)) e.note = " (fixture error estimated)";
   e.ok = true;
   e.biases = static_cast<std::size_t>(rec.axes);
   return e;
@@ -422,9 +424,12 @@ void run_seed(const testbed::Family& f, std::uint64_t seed, const fs::path& dir,
   out.tool_ss += et;
   out.oracle_ss += eo;
   if (verbose) {
-    std::printf("    seed %llu: ratio %.2f (tool %.2f, oracle %.2f in oracle sigmas)\n",
-                static_cast<unsigned long long>(seed), std::sqrt(et / eo), std::sqrt(et),
-                std::sqrt(eo));
+    std::printf(
+        "    seed %llu: ratio %.2f (tool %.2f, oracle %.2f in oracle sigmas); errors tool/oracle:",
+        static_cast<unsigned long long>(seed), std::sqrt(et / eo), std::sqrt(et), std::sqrt(eo));
+    for (std::size_t i = 0; i < truth.size(); ++i)
+      std::printf(" %+.1e/%+.1e", t.value[i] - truth[i], o.value[i] - truth[i]);
+    std::printf("%s\n", t.note.c_str());
   }
 }
 

@@ -212,6 +212,39 @@ TEST(TransientFit, NoOscillationOnManyNoiseSeeds) {
   }
 }
 
+// A caller's residual limit stops a fit that cannot meet it before the
+// polish, and only then: a swing under a ramp (a hand still moving) leaves
+// residuals no damped sine removes.
+TEST(TransientFit, ResidualLimitStopsOnlyWhatCannotMeetIt) {
+  std::mt19937_64 rng(8);
+  Eigen::VectorXd t;
+  Eigen::MatrixXd x;
+  const Truth truth{0.05, 2.0, 9.0, 0.3, 0.98};
+  simulate({truth}, 3.0, 100.0, 0.002, rng, &t, &x);
+  TransientFitOptions o;
+  o.max_residual_rms = {1.25 * 0.002};
+  Result<TransientFit> f = fit_transient(t, x, o);
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  EXPECT_EQ(f->outcome, TransientOutcome::kOscillation);
+  expect_axis(*f, 0, truth, 0.05);
+
+  Eigen::MatrixXd moved = x;
+  for (Eigen::Index i = 0; i < moved.rows(); ++i) moved(i, 0) += 0.02 * std::sin(0.7 * t[i]);
+  f = fit_transient(t, moved, o);
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  EXPECT_EQ(f->outcome, TransientOutcome::kMisfit);
+  EXPECT_FALSE(f->oscillation());
+  EXPECT_STREQ(to_string(f->outcome), "misfit");
+  EXPECT_EQ(f->starts, 0);  // not polished
+  o.max_residual_rms.clear();
+  f = fit_transient(t, moved, o);
+  ASSERT_TRUE(f.ok());
+  EXPECT_GT(f->starts, 0);
+
+  o.max_residual_rms = {0.0};
+  EXPECT_EQ(fit_transient(t, x, o).status().code(), StatusCode::kInvalidArgument);
+}
+
 TEST(TransientFit, RefusesBadInput) {
   Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(50, 0.0, 0.49);
   Eigen::MatrixXd x = Eigen::MatrixXd::Zero(50, 1);

@@ -427,7 +427,7 @@ Result<std::vector<RecordedPose>> segment_recording(
         rest_n += 1.0;
       }
       Eigen::Index tried = -1;
-      for (double frac : {0.25, 0.5, 1.0}) {
+      for (double frac : {0.1, 0.25, 0.5, 1.0}) {
         const double from = t[i0] - frac * options.max_settle_lookback;
         auto j0 = std::max(static_cast<Eigen::Index>(index_at_or_after(t, from)), prev_last + 1);
         // No room to look back (a labelled pose, or one right after the
@@ -466,15 +466,34 @@ Result<std::vector<RecordedPose>> segment_recording(
         }
         ft /= static_cast<double>(per);
         fx /= static_cast<double>(per);
-        const Result<TransientFit> f = fit_transient(ft, fx, options.fit);
-        if (!f || !f->oscillation()) break;
+        TransientFitOptions fit_options = options.fit;
+        fit_options.max_residual_rms.resize(static_cast<std::size_t>(k));
+        for (Eigen::Index a = 0; a < k; ++a) {
+          fit_options.max_residual_rms[static_cast<std::size_t>(a)] =
+              options.max_fit_rms_ratio * white[a] / std::sqrt(static_cast<double>(per));
+        }
+        // (The test below would refuse any fit where the noise is 0.)
+        if (!(white.minCoeff() > 0.0)) fit_options.max_residual_rms.clear();
+        const Result<TransientFit> f = fit_transient(ft, fx, fit_options);
+        // A short window may hold too little of the swing to show it, and a
+        // longer one is tried; after a fit, a failure means the window has
+        // reached the move (or a still stretch before the swing began).
+        if (!f || !f->oscillation()) {
+          if (pose.transient_fitted) break;
+          continue;
+        }
         bool fits = true;
         for (Eigen::Index a = 0; a < k; ++a) {
           fits = fits &&
                  f->axes[static_cast<std::size_t>(a)].residual_rms <=
                      options.max_fit_rms_ratio * white[a] / std::sqrt(static_cast<double>(per));
         }
-        if (!fits) break;
+        // (The test below would refuse any fit where the noise is 0.)
+        if (!(white.minCoeff() > 0.0)) fit_options.max_residual_rms.clear();
+        if (!fits) {
+          if (pose.transient_fitted) break;
+          continue;
+        }
         // The model is linear in the swing angle θ, but a real swing is a
         // rotation: it also pulls the reading towards the centre of the
         // sphere by |g|·θ²/2, which averages to |g|·θ₀²/4·(1 − e^(−2σT))/(2σT)

@@ -46,6 +46,25 @@ class VarPro {
   VarPro(const Eigen::VectorXd& tau, const Eigen::MatrixXd& centred)
       : tau_(tau), y_(centred), yy_(centred.colwise().squaredNorm()) {}
 
+  Eigen::Index samples() const { return tau_.size(); }
+
+  /// Per axis, the residual sum of squares at r (its linear part solved).
+  Eigen::VectorXd axis_rss(const VpResult& r) const {
+    Eigen::VectorXd out(y_.cols());
+    for (Eigen::Index a = 0; a < y_.cols(); ++a) {
+      double ss = 0.0;
+      for (Eigen::Index i = 0; i < tau_.size(); ++i) {
+        const double e = std::exp(-r.damping * tau_[i]);
+        const double arg = r.omega * tau_[i];
+        const double m =
+            r.coef(0, a) + r.coef(1, a) * e * std::sin(arg) + r.coef(2, a) * e * std::cos(arg);
+        ss += (y_(i, a) - m) * (y_(i, a) - m);
+      }
+      out[a] = ss;
+    }
+    return out;
+  }
+
   VpResult eval(double damping, double omega) const {
     VpResult r;
     r.damping = damping;
@@ -271,6 +290,20 @@ std::unique_ptr<CeresFit> run_ceres(const Eigen::VectorXd& tau, const Eigen::Mat
   return fp;
 }
 
+// Whether start `r` leaves more than 1.1 × limits[a] of residual RMS on some
+// axis a (unit: the centred readings' scale).
+bool beyond_limits(const VarPro& vp, const VpResult& r, double unit,
+                   const std::vector<double>& limits) {
+  if (limits.empty()) return false;
+  const Eigen::VectorXd rss = vp.axis_rss(r);
+  const auto n = static_cast<double>(vp.samples());
+  for (Eigen::Index a = 0; a < rss.size(); ++a) {
+    const auto aa = static_cast<std::size_t>(a);
+    if (aa < limits.size() && unit * std::sqrt(rss[a] / n) > 1.1 * limits[aa]) return true;
+  }
+  return false;
+}
+
 Result<TransientFit> no_oscillation(const Eigen::MatrixXd& x, double clip_k, TransientFit fit) {
   fit.outcome = TransientOutcome::kNoOscillation;
   fit.damping = fit.damping_sigma = fit.omega = fit.omega_sigma = 0.0;
@@ -296,6 +329,7 @@ const char* to_string(TransientOutcome outcome) noexcept {
   switch (outcome) {
     case TransientOutcome::kOscillation: return "oscillation";
     case TransientOutcome::kNoOscillation: return "no oscillation";
+    case TransientOutcome::kMisfit: return "misfit";
   }
   return "unknown";
 }
@@ -358,7 +392,10 @@ Result<TransientFit> fit_transient(const Eigen::Ref<const Eigen::VectorXd>& t,
   if (!(t[n - 1] > t[0])) {
     return Status(StatusCode::kInvalidArgument, "fit_transient: all samples at one time");
   }
-  if (!(options.max_iterations > 0) || !(options.robust_clip_k > 0.0)) {
+  const bool limits_ok =
+      std::all_of(options.max_residual_rms.begin(), options.max_residual_rms.end(),
+                  [](double v) { return v > 0.0; });
+  if (!(options.max_iterations > 0) || !(options.robust_clip_k > 0.0) || !limits_ok) {
     return Status(StatusCode::kInvalidArgument, "fit_transient: options out of domain");
   }
 
@@ -412,9 +449,16 @@ Result<TransientFit> fit_transient(const Eigen::Ref<const Eigen::VectorXd>& t,
     }
   }
 
-  // Polish the two best candidates; keep the lower cost.
+  if (beyond_limits(vp, starts.front(), unit, options.max_residual_rms)) {
+    Result<TransientFit> r = no_oscillation(x, options.robust_clip_k, std::move(fit));
+    if (r) r->outcome = TransientOutcome::kMisfit;
+    return r;
+  }
+  // Polish the two best candidates (the second only when close enough to
+  // overtake); keep the lower cost.
   std::unique_ptr<CeresFit> best_fit;
   for (std::size_t i = 0; i < starts.size() && i < 2; ++i) {
+    if (i > 0 && starts[i].cost > 1.5 * starts.front().cost) break;
     std::unique_ptr<CeresFit> f =
         run_ceres(tau, centred, Eigen::RowVectorXd::Zero(k), starts[i], options.max_iterations);
     ++fit.starts;

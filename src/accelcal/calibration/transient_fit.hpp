@@ -35,6 +35,11 @@ struct TransientFitOptions {
   double min_amplitude_snr = 5.0;
   /// Clipping of the robust mean (in MAD-derived standard deviations).
   double robust_clip_k = 3.5;
+  /// Per axis, the largest residual RMS a caller would accept (readings'
+  /// unit; empty: any). When the best start already leaves more than 1.1
+  /// times that on some axis, no polish could bring it within (the start
+  /// solves the linear part exactly), so the fit stops there: kMisfit.
+  std::vector<double> max_residual_rms;
 };
 
 enum class TransientOutcome {
@@ -44,9 +49,14 @@ enum class TransientOutcome {
   /// are meaningful (offset = the robust mean); amplitude, damping, omega,
   /// phase and their sigmas are zero.
   kNoOscillation,
+  /// A damped oscillation explains the data no better than
+  /// options.max_residual_rms allows (something else moves them): the
+  /// fields as for kNoOscillation.
+  kMisfit,
 };
 
-/// Human-readable name of an outcome ("oscillation", "no oscillation").
+/// Human-readable name of an outcome ("oscillation", "no oscillation",
+/// "misfit").
 const char* to_string(TransientOutcome outcome) noexcept;
 
 struct TransientAxisFit {
@@ -82,8 +92,9 @@ struct TransientFit {
 /// axis) taken at times `t` (seconds, non-decreasing).
 /// Returns:
 ///  - kInvalidArgument: fewer than 10 samples, rows of `readings` ≠ size of
-///    `t`, no column, a non-finite value, time going backwards, or all
-///    samples at one time;
+///    `t`, no column, a non-finite value, time going backwards, all
+///    samples at one time, or options out of domain (a max_residual_rms
+///    not > 0);
 ///  - kNotConverged: an oscillation is evident but no Ceres start converged;
 ///  - kRankDeficient: the fit converged but its covariance is singular (the
 ///    data do not determine the parameters);
