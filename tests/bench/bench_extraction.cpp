@@ -32,6 +32,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -257,6 +258,12 @@ std::vector<double> truth_vector(const testbed::SensorTruth& s, std::size_t* bia
   return {s.b3.x(), s.b3.y(), s.b3.z(), sc.x(), sc.y(), sc.z()};
 }
 
+Estimate refused(std::string_view why) {
+  Estimate e;
+  e.why = std::string(why);
+  return e;
+}
+
 // Fixture recordings carry their known angles or orientations.
 bool fixture(const testbed::Recording& rec) {
   return rec.axes < 3 || rec.family.find("fixture") != std::string::npos;
@@ -290,7 +297,7 @@ Estimate oracle(const testbed::Recording& rec) {
     for (std::size_t p = 0; p < m.size(); ++p)
       poses.push_back({rec.poses[kept[p]].angle_rad, m[p].mean[0], m[p].sigma[0], m[p].samples});
     const auto r = accelcal::calibration::calibrate_axis1_known(poses, ko);
-    if (!r) return {false, std::string(r.status().message()), {}, {}, 0};
+    if (!r) return refused(r.status().message());
     e.value = {r->params.b, r->params.a};
     e.sigma = {r->sigma.b, r->sigma.a};
   } else if (rec.axes == 2) {
@@ -299,7 +306,7 @@ Estimate oracle(const testbed::Recording& rec) {
       poses.push_back({rec.poses[kept[p]].angle_rad, m[p].mean[0], m[p].mean[1], m[p].sigma[0],
                        m[p].sigma[1], m[p].samples});
     const auto r = accelcal::calibration::calibrate_axis2_known(poses, ko);
-    if (!r) return {false, std::string(r.status().message()), {}, {}, 0};
+    if (!r) return refused(r.status().message());
     e.value = {r->params.b_x, r->params.b_z, r->params.a_x, r->params.a_z};
     e.sigma = {r->sigma.b_x, r->sigma.b_z, r->sigma.a_x, r->sigma.a_z};
   } else if (fixture(rec)) {
@@ -308,7 +315,7 @@ Estimate oracle(const testbed::Recording& rec) {
       poses.push_back({rec.poses[kept[p]].u, Eigen::Vector3d(m[p].mean),
                        Eigen::Vector3d(m[p].sigma), m[p].samples});
     const auto r = accelcal::calibration::calibrate_axis3_known(poses, ko);
-    if (!r) return {false, std::string(r.status().message()), {}, {}, 0};
+    if (!r) return refused(r.status().message());
     for (int i = 0; i < 3; ++i) e.value.push_back(r->params.b[i]);
     for (int i = 0; i < 3; ++i) e.value.push_back(r->scale[i]);
     for (int i = 0; i < 3; ++i) e.sigma.push_back(r->bias_sigma[i]);
@@ -318,7 +325,7 @@ Estimate oracle(const testbed::Recording& rec) {
     for (const OracleMean& o : m)
       poses.push_back({Eigen::Vector3d(o.mean), Eigen::Vector3d(o.sigma), o.samples});
     const auto r = accelcal::calibration::calibrate_gravity_norm(poses);
-    if (!r) return {false, std::string(r.status().message()), {}, {}, 0};
+    if (!r) return refused(r.status().message());
     for (int i = 0; i < 3; ++i) e.value.push_back(r->bias[i]);
     for (int i = 0; i < 3; ++i) e.value.push_back(r->scale[i]);
     for (int i = 0; i < 3; ++i) e.sigma.push_back(r->bias_sigma[i]);

@@ -178,29 +178,35 @@ std::vector<double> spectral_peaks(const Eigen::VectorXd& tau, const Eigen::Matr
   return out;
 }
 
-// From one candidate frequency: a log-grid scan over the damping, then
-// alternating golden sections on omega and log-damping.
-VpResult refine_candidate(const VarPro& vp, double omega0, double bin_width, double span) {
+// From one candidate frequency: a log-grid scan over the damping ...
+VpResult scan_damping(const VarPro& vp, double omega0, double span) {
   const double s_lo = std::log(0.05 / span);
   const double s_hi = std::log(std::max(3.0 * omega0, 1.0 / span));
   VpResult best;
-  constexpr int kGrid = 32;
+  constexpr int kGrid = 16;
   for (int i = 0; i <= kGrid; ++i) {
     const double s = std::exp(s_lo + (s_hi - s_lo) * i / kGrid);
     VpResult r = vp.eval(s, omega0);
     if (r.cost < best.cost) best = std::move(r);
   }
+  return best;
+}
+
+// ... then alternating golden sections on omega and log-damping.
+VpResult refine_candidate(const VarPro& vp, VpResult best, double bin_width, double span) {
   if (!std::isfinite(best.cost)) return best;
+  const double s_lo = std::log(0.05 / span);
+  const double s_hi = std::log(std::max(3.0 * best.omega, 1.0 / span));
   double half = 1.5 * bin_width;
   for (int round = 0; round < 2; ++round) {
     const double damping = best.damping;
     const double w_lo = std::max(best.omega - half, 0.25 * best.omega);
-    VpResult r = golden([&](double w) { return vp.eval(damping, w); }, w_lo, best.omega + half, 18);
+    VpResult r = golden([&](double w) { return vp.eval(damping, w); }, w_lo, best.omega + half, 14);
     if (r.cost < best.cost) best = std::move(r);
     const double omega = best.omega;
     const double ls = std::log(best.damping);
     r = golden([&](double x) { return vp.eval(std::exp(x), omega); }, std::max(ls - 1.0, s_lo),
-               std::min(ls + 1.0, s_hi), 18);
+               std::min(ls + 1.0, s_hi), 14);
     if (r.cost < best.cost) best = std::move(r);
     half *= 0.5;
   }
@@ -290,16 +296,16 @@ std::unique_ptr<CeresFit> run_ceres(const Eigen::VectorXd& tau, const Eigen::Mat
   return fp;
 }
 
-// Whether start `r` leaves more than 1.1 × limits[a] of residual RMS on some
-// axis a (unit: the centred readings' scale).
+// Whether start `r` leaves more than factor × limits[a] of residual RMS on
+// some axis a (unit: the centred readings' scale).
 bool beyond_limits(const VarPro& vp, const VpResult& r, double unit,
-                   const std::vector<double>& limits) {
+                   const std::vector<double>& limits, double factor = 1.1) {
   if (limits.empty()) return false;
   const Eigen::VectorXd rss = vp.axis_rss(r);
   const auto n = static_cast<double>(vp.samples());
   for (Eigen::Index a = 0; a < rss.size(); ++a) {
     const auto aa = static_cast<std::size_t>(a);
-    if (aa < limits.size() && unit * std::sqrt(rss[a] / n) > 1.1 * limits[aa]) return true;
+    if (aa < limits.size() && unit * std::sqrt(rss[a] / n) > factor * limits[aa]) return true;
   }
   return false;
 }
@@ -431,10 +437,22 @@ Result<TransientFit> fit_transient(const Eigen::Ref<const Eigen::VectorXd>& t,
   double bin_width = 0.0;
   const std::vector<double> cands = spectral_peaks(tau, centred, 3, &bin_width);
   const VarPro vp(tau, centred);
+  // A candidate whose scan leaves three times the caller's limit is not
+  // refined: refining moves a start's residual by far less.
   std::vector<VpResult> starts;
+  bool any_scanned = false;
   for (double w : cands) {
-    VpResult r = refine_candidate(vp, w, bin_width, span);
+    VpResult r = scan_damping(vp, w, span);
+    if (!std::isfinite(r.cost)) continue;
+    any_scanned = true;
+    if (beyond_limits(vp, r, unit, options.max_residual_rms, 3.0)) continue;
+    r = refine_candidate(vp, std::move(r), bin_width, span);
     if (std::isfinite(r.cost)) starts.push_back(std::move(r));
+  }
+  if (starts.empty() && any_scanned && !options.max_residual_rms.empty()) {
+    Result<TransientFit> r = no_oscillation(x, options.robust_clip_k, std::move(fit));
+    if (r) r->outcome = TransientOutcome::kMisfit;
+    return r;
   }
   std::sort(starts.begin(), starts.end(),
             [](const VpResult& l, const VpResult& r) { return l.cost < r.cost; });
