@@ -466,14 +466,18 @@ Result<std::vector<RecordedPose>> segment_recording(
         }
         ft /= static_cast<double>(per);
         fx /= static_cast<double>(per);
+        // The residual a fit may leave per axis: the white noise, or the
+        // still samples' spread where that is less (quantised readings: the
+        // differences then show the step, not the noise).
         TransientFitOptions fit_options = options.fit;
-        fit_options.max_residual_rms.resize(static_cast<std::size_t>(k));
+        std::vector<double>& limit = fit_options.max_residual_rms;
         for (Eigen::Index a = 0; a < k; ++a) {
-          fit_options.max_residual_rms[static_cast<std::size_t>(a)] =
-              options.max_fit_rms_ratio * white[a] / std::sqrt(static_cast<double>(per));
+          const double level = pose.noise[a] > 0.0 ? std::min(white[a], pose.noise[a]) : white[a];
+          limit.push_back(options.max_fit_rms_ratio * level / std::sqrt(static_cast<double>(per)));
         }
-        // (The test below would refuse any fit where the noise is 0.)
-        if (!(white.minCoeff() > 0.0)) fit_options.max_residual_rms.clear();
+        const std::vector<double> limits = limit;
+        // (A limit of 0 would refuse every fit: no limit where the noise is 0.)
+        if (!(*std::min_element(limit.begin(), limit.end()) > 0.0)) limit.clear();
         const Result<TransientFit> f = fit_transient(ft, fx, fit_options);
         // A short window may hold too little of the swing to show it, and a
         // longer one is tried; after a fit, a failure means the window has
@@ -483,13 +487,8 @@ Result<std::vector<RecordedPose>> segment_recording(
           continue;
         }
         bool fits = true;
-        for (Eigen::Index a = 0; a < k; ++a) {
-          fits = fits &&
-                 f->axes[static_cast<std::size_t>(a)].residual_rms <=
-                     options.max_fit_rms_ratio * white[a] / std::sqrt(static_cast<double>(per));
-        }
-        // (The test below would refuse any fit where the noise is 0.)
-        if (!(white.minCoeff() > 0.0)) fit_options.max_residual_rms.clear();
+        for (std::size_t a = 0; a < limits.size(); ++a)
+          fits = fits && f->axes[a].residual_rms <= limits[a];
         if (!fits) {
           if (pose.transient_fitted) break;
           continue;
@@ -500,11 +499,15 @@ Result<std::vector<RecordedPose>> segment_recording(
         // over a window of length T starting at angle θ₀. θ₀ is the swing's
         // whole tilt, |A|/|g| over all axes (each axis sees only a component
         // of it; the largest alone underestimated the pull up to threefold).
-        // Where that bias exceeds a quarter of the offset's σ the look-back
-        // is too long; below, it is added back along gravity (left in, it
-        // averaged -0.15σ over all poses and shrank the scales).
+        // It is added back along gravity (left in, it averaged -0.15σ over
+        // all poses and shrank the scales); where it exceeds twice the
+        // offset's σ, the approximation is trusted no further and the
+        // look-back is too long (a quarter of σ, as before, threw away fits
+        // that beat the plain mean: bench_extraction, docs/performance.md). One axis
+        // shows neither |g| nor the swing's whole tilt (|A|/|reading| is
+        // θ₀·tan α): no correction there (docs/calibration.md, Limits).
         const Eigen::VectorXd gvec = pose.mean - origin;
-        const double gnorm = gvec.norm();
+        const double gnorm = k >= 2 ? gvec.norm() : 0.0;
         double radial_bias = 0.0;
         if (gnorm > 0.0 && f->damping > 0.0) {
           double a2 = 0.0;
@@ -515,7 +518,7 @@ Result<std::vector<RecordedPose>> segment_recording(
           const double bias = gnorm * theta0 * theta0 / 4.0 * (1.0 - std::exp(-decay)) / decay;
           double sigma = std::numeric_limits<double>::infinity();
           for (const auto& ax : f->axes) sigma = std::min(sigma, ax.offset_sigma);
-          if (bias > 0.25 * sigma) break;
+          if (bias > 2.0 * sigma) break;
           radial_bias = bias;
         }
         for (Eigen::Index a = 0; a < k; ++a) {
