@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The tool's end-to-end speed and memory on a one-hour, 1 kHz, 3-axis recording
 # (issue 6): calibrate under 5 s with at most ~100 bytes per sample, apply
-# streaming at 2 million rows per second or more in constant memory.
+# streaming at 2 million rows per second or more in constant memory; and on
+# 40 poses in 52 000 rows at 100 Hz with no swing to fit (issue 19): calibrate
+# in at most 0.35 s of CPU (imu_tk's time on a recording of that size, -O2).
 #
 #   tools/bench/cli_speed.sh [BUILD_DIR]     (default build/release)
 #
@@ -31,6 +33,20 @@ measure() {
 verdict() {  # verdict OK? TEXT
   if [ "$1" = 1 ]; then echo "PASS  $2"; else echo "FAIL  $2"; fail=1; fi
 }
+
+# 40 hand-held poses of 11.5 s, no settling swing: nothing to fit, only to find.
+"$tool" simulate --preset mems-3axis --poses 40 --hold 11.5 --swing 0 --no-pose-column --seed 5 \
+  --out "$work/still.csv" 2>"$work/sim.log"
+rows=$(grep -vc '^#' "$work/still.csv")
+rows=$((rows - 1))
+measure still "$tool" calibrate --input "$work/still.csv" --out "$work/still.json" \
+  >"$work/still.txt" 2>"$work/still.err"
+poses=$(sed -n 's/.*gravity-norm, \([0-9]*\) poses.*/\1/p' "$work/still.txt")
+echo "calibrate, $rows rows, $poses poses, no swing: $secs s wall, $cpu s CPU =" \
+  "$(awk -v c="$cpu" -v n="$rows" 'BEGIN { printf "%.0f", n / c }') rows/s," \
+  "$(awk -v c="$cpu" -v n="$poses" 'BEGIN { printf "%.0f", n / c }') poses/s"
+verdict "$(awk -v c="$cpu" 'BEGIN { print (c <= 0.35) ? 1 : 0 }')" \
+  "calibrate 52 000 rows, 40 poses without a swing in <= 0.35 s CPU ($cpu s)"
 
 # 267 hand-held poses of 12 s plus ~1.5 s carrying each: one hour (3.6 M rows) at 1 kHz.
 echo "simulating one hour at 1 kHz ..."

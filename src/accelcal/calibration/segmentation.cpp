@@ -220,7 +220,15 @@ Status check_options(const SegmentationOptions& options, Eigen::Index k) {
 
 }  // namespace
 
-ReadingScale estimate_reading_scale(const Eigen::Ref<const Eigen::MatrixXd>& readings) {
+ReadingScale estimate_reading_scale(const Eigen::Ref<const Eigen::MatrixXd>& all) {
+  // Medians and the lattice need no more than 65 536 evenly spaced rows (an
+  // hour at 1 kHz otherwise spends a second sorting; the subset of k·r + c
+  // is k·subset + c, so the scale stays equivariant).
+  constexpr Eigen::Index kMaxRows = 65536;
+  const Eigen::Index stride = (all.rows() + kMaxRows - 1) / kMaxRows;
+  const Eigen::MatrixXd readings =
+      stride <= 1 ? Eigen::MatrixXd(all)
+                  : Eigen::MatrixXd(all(Eigen::seq(0, all.rows() - 1, stride), Eigen::all));
   const Eigen::Index k = readings.cols();
   ReadingScale rs;
   rs.centre.resize(k);

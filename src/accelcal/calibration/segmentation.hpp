@@ -36,7 +36,8 @@ struct ReadingScale {
 };
 
 /// The scale of `readings` (one row per sample, one column per axis; at
-/// least one of each, all finite: not checked).
+/// least one of each, all finite: not checked), from at most 65 536 evenly
+/// spaced rows.
 ReadingScale estimate_reading_scale(const Eigen::Ref<const Eigen::MatrixXd>& readings);
 
 struct SegmentationOptions {
