@@ -12,7 +12,9 @@
 //
 //   ratio  ‖e_tool / s‖ / ‖e_oracle / s‖ per seed, e the errors of the bias
 //          and scale parameters, s the oracle's σ; the median over seeds;
-//   z      the tool's bias errors over its own σ, RMS over seeds and axes.
+//   z      the tool's bias errors over its own σ, RMS over seeds and axes;
+// and how often the tool's summary named a fixture error (every fixture of
+// the test bed is exact).
 //
 // The promise (issue 19): median ratio ≤ 1.2 and z within [0.7, 1.3] in every
 // family, and no refusal. Exits 1 when it breaks, 0 when it holds.
@@ -241,7 +243,8 @@ struct Estimate {
   std::string why;
   std::vector<double> value, sigma;  // biases first, then scales
   std::size_t biases = 0;
-  std::string note;  // what the tool's summary said beyond the parameters
+  std::string note;            // what the tool's summary said beyond the parameters
+  bool fixture_error = false;  // the tool estimated a fixture error
 };
 
 std::vector<double> truth_vector(const testbed::SensorTruth& s, std::size_t* biases) {
@@ -373,7 +376,8 @@ Estimate tool(const testbed::Recording& rec, const fs::path& dir, bool verbose) 
     for (int i = 0; i < 3; ++i) e.sigma.push_back(j.at("bias_sigma")[i]);
     for (int i = 0; i < 3; ++i) e.sigma.push_back(j.at("scale_sigma")[i]);
   }
-  if (j.value("fixture_error_estimated", false)) e.note = " (fixture error estimated)";
+  e.fixture_error = j.value("fixture_error_estimated", false);
+  if (e.fixture_error) e.note = " (fixture error estimated)";
   e.ok = true;
   e.biases = static_cast<std::size_t>(rec.axes);
   return e;
@@ -383,7 +387,7 @@ Estimate tool(const testbed::Recording& rec, const fs::path& dir, bool verbose) 
 
 struct FamilyResult {
   std::string name;
-  int seeds = 0, refused_tool = 0, refused_oracle = 0;
+  int seeds = 0, refused_tool = 0, refused_oracle = 0, fixture_error = 0;
   std::vector<double> ratios;  // per seed
   double z_ss = 0.0;
   int z_n = 0;
@@ -417,6 +421,7 @@ void run_seed(const testbed::Family& f, std::uint64_t seed, const fs::path& dir,
     ++out.refused_tool;
     return;
   }
+  out.fixture_error += t.fixture_error ? 1 : 0;
   double et = 0.0, eo = 0.0;
   for (std::size_t i = 0; i < truth.size(); ++i) {
     const double s = o.sigma[i];
@@ -481,16 +486,17 @@ int main(int argc, char** argv) {
   bool pass = !results.empty();
   std::printf(
       "\n| family | seeds | refused (tool / oracle) | median ratio | RMS ratio | bias z RMS | "
-      "verdict |\n"
-      "|---|---|---|---|---|---|---|\n");
+      "fixture error named | verdict |\n"
+      "|---|---|---|---|---|---|---|---|\n");
   for (const FamilyResult& r : results) {
     const double med = median(r.ratios);
     const double rms_ratio = std::sqrt(r.tool_ss / r.oracle_ss);
     const double z = r.z_n > 0 ? std::sqrt(r.z_ss / r.z_n) : kNan;
     const bool ok = r.refused_tool == 0 && med <= 1.2 && z >= 0.7 && z <= 1.3;
     pass = pass && ok;
-    std::printf("| %s | %d | %d / %d | %.2f | %.2f | %.2f | %s |\n", r.name.c_str(), r.seeds,
-                r.refused_tool, r.refused_oracle, med, rms_ratio, z, ok ? "holds" : "BREAKS");
+    std::printf("| %s | %d | %d / %d | %.2f | %.2f | %.2f | %d | %s |\n", r.name.c_str(), r.seeds,
+                r.refused_tool, r.refused_oracle, med, rms_ratio, z, r.fixture_error,
+                ok ? "holds" : "BREAKS");
   }
   std::printf("\n%s  median ratio <= 1.2, bias z RMS in [0.7, 1.3], no refusal, in every family\n",
               pass ? "PASS" : "FAIL");
