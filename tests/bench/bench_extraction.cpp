@@ -7,8 +7,11 @@
 // oracle is told what the tool must find out: each pose's rows, its glitches,
 // when its swing starts and the swing's model form (damped sine, two modes,
 // overdamped, creep, with the rotation's second-order terms), whose
-// parameters it fits (started at the truth, free). The oracle's pose means go
-// to the same calibrator the tool uses. Both are compared with the truth:
+// parameters it fits (started at the truth, free); the mean of the truly
+// still rows where that has the smaller σ; and it declines a pose whose
+// offset its form leaves 5 times less certain than the median pose's. The
+// oracle's pose means go to the same calibrator the tool uses. Both are
+// compared with the truth:
 //
 //   ratio  ‖e_tool / s‖ / ‖e_oracle / s‖ per seed, e the errors of the bias
 //          and scale parameters, s the oracle's σ; the median over seeds;
