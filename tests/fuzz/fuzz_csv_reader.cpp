@@ -6,6 +6,7 @@
 // chunks, accepts and refuses exactly what the whole-file reader does, and
 // what was read, written back in the shortest form, reads back bit for bit.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -46,7 +47,12 @@ void check_recording(const io::Recording& rec) {
   std::size_t unknown = 0;
   for (const std::string& w : rec.warnings) {
     FUZZ_CHECK(w.rfind("fuzz.csv:", 0) == 0);
-    if (w.find(": ignoring unknown column") != std::string::npos) {
+    // "fuzz.csv:LINE: what": classified by what comes right after the line
+    // (a full-scale warning quotes its comment, which may say anything).
+    std::size_t at = 9;
+    while (at < w.size() && std::isdigit(static_cast<unsigned char>(w[at])) != 0) ++at;
+    const std::string unknown_prefix = ": ignoring unknown column";
+    if (w.compare(at, unknown_prefix.size(), unknown_prefix) == 0) {
       ++unknown;
     } else {
       FUZZ_CHECK(w.find("full-scale comment") != std::string::npos);

@@ -245,11 +245,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FUZZ_CHECK(p.settle_begin <= p.t_begin);
       if (prev != nullptr) FUZZ_CHECK(p.settle_begin >= prev->t_end);
     } else if (sane) {
-      // A mean of some of the pose's samples lies within their range.
+      // A mean of some of the pose's samples lies within their range, to
+      // the rounding of the recording's frame (centre + scale·normalised:
+      // a constant 0 may come back as 1e-21 when the readings reach 1).
+      const double whole = x.cwiseAbs().maxCoeff();
       for (Eigen::Index a = 0; a < k; ++a) {
         const auto col = x.col(a).segment(i0, i1 - i0 + 1);
         const double lo = col.minCoeff(), hi = col.maxCoeff();
-        const double slack = 1e-9 * std::max(std::abs(lo), std::abs(hi)) + 1e-300;
+        const double slack = 1e-9 * std::max({std::abs(lo), std::abs(hi), whole}) + 1e-300;
         FUZZ_CHECK(p.mean[a] >= lo - slack && p.mean[a] <= hi + slack);
       }
     }
