@@ -34,6 +34,7 @@
 #include "../support/random_sensor.hpp"
 #include "accelcal/calibration/gravity_norm.hpp"
 #include "accelcal/calibration/known_orientation.hpp"
+#include "upper_triangular.hpp"
 
 namespace {
 
@@ -101,14 +102,7 @@ constexpr std::size_t kSamplesPerPose = 100;
 // triangular (the convention that fixes the unobservable rotation).
 
 Eigen::Matrix3d correction_of(const Vec9& x) {
-  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
-  c(0, 0) = x[3];
-  c(0, 1) = x[4];
-  c(0, 2) = x[5];
-  c(1, 1) = x[6];
-  c(1, 2) = x[7];
-  c(2, 2) = x[8];
-  return c;
+  return accelcal_bench::upper_triangular(x, 3);
 }
 
 // (bias, scale, skew) in kGravityNormParamNames order: scale_i = ‖row i of

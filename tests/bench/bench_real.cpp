@@ -49,6 +49,7 @@
 #include "accelcal/calibration/solver.hpp"
 #include "accelcal/io/recording.hpp"
 #include "poses.hpp"
+#include "upper_triangular.hpp"
 
 namespace {
 
@@ -109,17 +110,9 @@ std::optional<Sphere> sphere_fit(const std::vector<Eigen::Vector3d>& r) {
 // Parameters x: b (3), then C's free entries: (C00, C01, C02, C11, C12, C22),
 // or (C00, C11, C22) for the diagonal model.
 Eigen::Matrix3d correction_of(const Eigen::VectorXd& x, bool diagonal) {
+  if (!diagonal) return accelcal_bench::upper_triangular(x, 3);
   Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
-  if (diagonal) {
-    c.diagonal() = x.segment<3>(3);
-    return c;
-  }
-  c(0, 0) = x[3];
-  c(0, 1) = x[4];
-  c(0, 2) = x[5];
-  c(1, 1) = x[6];
-  c(1, 2) = x[7];
-  c(2, 2) = x[8];
+  c.diagonal() = x.segment<3>(3);
   return c;
 }
 
