@@ -348,11 +348,43 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
+// Beside a kept session: each pose's truth (rows, times, truly still rows,
+// swing) and the oracle's mean, to compare with the tool's pose_list.
+void write_truth(const testbed::Recording& rec, const fs::path& path) {
+  std::FILE* out = std::fopen(path.string().c_str(), "w");
+  if (out == nullptr) return;
+  for (const testbed::TimeGap& g : rec.gaps)
+    std::fprintf(out, "gap %.3f..%.3f s (sensor clock)\n", g.start_s, g.end_s);
+  for (std::size_t p = 0; p < rec.poses.size(); ++p) {
+    const testbed::PoseTruth& pose = rec.poses[p];
+    std::size_t still = 0;
+    for (std::size_t i = pose.first; i <= pose.last; ++i) still += rec.still[i] != 0 ? 1 : 0;
+    const OracleMean m = oracle_mean(rec, p);
+    std::fprintf(out, "pose %zu: t %.3f..%.3f, %zu rows, %zu still; %s t0 %.3f amp %.4f g", p,
+                 rec.t[static_cast<Eigen::Index>(pose.first)],
+                 rec.t[static_cast<Eigen::Index>(pose.last)], pose.last - pose.first + 1, still,
+                 pose.swing.form.c_str(), pose.swing.t0, pose.swing.amplitude_g);
+    std::fprintf(out, "; glitches at");
+    for (std::size_t i = pose.first; i <= pose.last; ++i) {
+      if (rec.glitch[i] == 0 || (i > pose.first && rec.glitch[i - 1] != 0)) continue;
+      std::size_t j = i;
+      while (j < pose.last && rec.glitch[j + 1] != 0) ++j;
+      std::fprintf(out, " %.2f(%zu)", rec.t[static_cast<Eigen::Index>(i)], j - i + 1);
+    }
+    std::fprintf(out, "; oracle mean");
+    for (Eigen::Index a = 0; a < m.mean.size(); ++a)
+      std::fprintf(out, " %.4f+-%.4f", m.mean[a], m.sigma[a]);
+    std::fprintf(out, "\n");
+  }
+  std::fclose(out);
+}
+
 Estimate tool(const testbed::Recording& rec, const fs::path& dir, bool verbose) {
   const fs::path csv = dir / (rec.family + "_" + std::to_string(rec.seed) + ".csv");
   const fs::path cal = dir / (rec.family + "_" + std::to_string(rec.seed) + ".json");
   const fs::path log = dir / (rec.family + "_" + std::to_string(rec.seed) + ".txt");
   testbed::write_csv(rec, csv.string(), fixture(rec));
+  write_truth(rec, dir / (rec.family + "_" + std::to_string(rec.seed) + "_truth.txt"));
   const std::string cmd = std::string(ACCELCAL_TOOL) + " calibrate --input " +
                           shell_quote(csv.string()) + " --out " + shell_quote(cal.string()) +
                           " > " + shell_quote(log.string()) + " 2>&1";

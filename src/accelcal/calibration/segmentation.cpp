@@ -57,10 +57,26 @@ double lattice_step(const Eigen::VectorXd& v) {
   return 0.0;
 }
 
+// A logger faster than its sensor repeats rows: then a run of equal rows is
+// one sample (it carries one sample's information). A quiet sensor's long
+// runs of one code are not repeats.
+bool rows_repeat(const Eigen::MatrixXd& x) {
+  const Eigen::Index n = x.rows();
+  Eigen::Index in_long_runs = 0, repeats = 0;
+  for (Eigen::Index i = 0; i < n;) {
+    Eigen::Index j = i + 1;
+    while (j < n && x.row(j) == x.row(i)) ++j;
+    repeats += j - i - 1;
+    if (j - i > 8) in_long_runs += j - i;
+    i = j;
+  }
+  return 10 * repeats >= 3 * n && 10 * in_long_runs < n;
+}
+
 template <int K>
 Result<std::vector<Interval>> detect(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
                                      const SegmentationOptions& options, double clip_low,
-                                     double clip_high, double resolution) {
+                                     double clip_high, double resolution, bool collapse) {
   StaticDetector<double, K> det;
   StaticDetectorConfig<double> c;
   c.min_still_duration = options.min_still_duration;
@@ -68,25 +84,12 @@ Result<std::vector<Interval>> detect(const Eigen::VectorXd& t, const Eigen::Matr
   c.clip_high = clip_high;
   c.resolution = resolution;
   if (const Status s = det.configure(c); !s.ok()) return s;
-  // A logger faster than its sensor repeats rows: the detector sees each
-  // run of equal rows once (its window then holds kWindow samples' worth of
-  // information), and a pose ends with the last repeat of its last sample.
-  // A quiet sensor's long runs of one code are not repeats: kept.
+  // Repeated rows: the detector sees each run once (its window then holds
+  // kWindow samples' worth of information), and a pose ends with the last
+  // repeat of its last sample.
   std::vector<Eigen::Index> fed;
-  {
-    const Eigen::Index n = t.size();
-    Eigen::Index in_long_runs = 0, repeats = 0;
-    for (Eigen::Index i = 0; i < n;) {
-      Eigen::Index j = i + 1;
-      while (j < n && x.row(j) == x.row(i)) ++j;
-      repeats += j - i - 1;
-      if (j - i > 8) in_long_runs += j - i;
-      i = j;
-    }
-    const bool collapse = 10 * repeats >= 3 * n && 10 * in_long_runs < n;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      if (!collapse || i == 0 || x.row(i) != x.row(i - 1)) fed.push_back(i);
-    }
+  for (Eigen::Index i = 0; i < t.size(); ++i) {
+    if (!collapse || i == 0 || x.row(i) != x.row(i - 1)) fed.push_back(i);
   }
   std::vector<double> tf(fed.size());
   for (std::size_t j = 0; j < fed.size(); ++j) tf[j] = t[fed[j]];
@@ -113,13 +116,26 @@ Result<std::vector<Interval>> detect(const Eigen::VectorXd& t, const Eigen::Matr
 
 // Glitches in a swinging stretch: farther than k·noise from the median of
 // the 7 samples around (a Hampel filter; the median follows a smooth swing).
+// Where rows repeat, the 7 are distinct samples: a burst of glitched samples
+// logged twice or three times would otherwise fill the window.
 bool hampel_glitch(const Eigen::MatrixXd& x, Eigen::Index i, Eigen::Index lo, Eigen::Index hi,
-                   const Eigen::VectorXd& scale, double k) {
+                   const Eigen::VectorXd& scale, double k, bool collapse) {
+  Eigen::Index around[7];
+  int n = 0;
+  auto repeat = [&](Eigen::Index j) { return collapse && j > lo && x.row(j) == x.row(j - 1); };
+  Eigen::Index j = i;
+  while (j > lo && repeat(j)) --j;  // the first row of i's run
+  around[n++] = j;
+  for (Eigen::Index b = j - 1, c = 0; b >= lo && c < 3; --b) {
+    if (!repeat(b)) around[n++] = b, ++c;
+  }
+  for (Eigen::Index f = i + 1, c = 0; f <= hi && c < 3; ++f) {
+    if (!repeat(f)) around[n++] = f, ++c;
+  }
   double buf[7];
   for (Eigen::Index a = 0; a < x.cols(); ++a) {
     if (!(scale[a] > 0.0)) continue;
-    int n = 0;
-    for (Eigen::Index j = std::max(lo, i - 3); j <= std::min(hi, i + 3); ++j) buf[n++] = x(j, a);
+    for (int m = 0; m < n; ++m) buf[m] = x(around[m], a);
     std::nth_element(buf, buf + n / 2, buf + n);
     if (std::abs(x(i, a) - buf[n / 2]) > k * scale[a]) return true;
   }
@@ -187,6 +203,82 @@ SettledNoise settled_noise(const Eigen::MatrixXd& x, const std::vector<Eigen::In
   const double n = static_cast<double>(late.size());
   out.widen = std::max(1.0, batch_sigma(x, late, a, sd) * std::sqrt(n) / sd);
   out.per_sample = sd * out.widen;
+  return out;
+}
+
+// The spread of the rows of iv summed over the axes (a variance): robust
+// (from the median absolute deviation) against glitches, and never below
+// the rounding of a step.
+double pooled_variance(const Eigen::MatrixXd& x, const Interval& iv, const Eigen::VectorXd& step) {
+  const auto a = static_cast<Eigen::Index>(iv.first), b = static_cast<Eigen::Index>(iv.second);
+  double sum = 0.0;
+  std::vector<double> v(static_cast<std::size_t>(b - a + 1));
+  for (Eigen::Index c = 0; c < x.cols(); ++c) {
+    for (Eigen::Index i = a; i <= b; ++i) v[static_cast<std::size_t>(i - a)] = x(i, c);
+    const double med = median_of(v);
+    for (double& e : v) e = std::abs(e - med);
+    const double sd = 1.4826 * median_of(v);
+    sum += std::max(sd * sd, step[c] * step[c] / 12.0);
+  }
+  return sum;
+}
+
+// The detector's noise floor is per axis, learnt over the recording; but a
+// hand's tremor (or any noise that is not the same on every axis) puts a
+// different share on each axis in each orientation, and a pose whose share
+// on one axis is several times the floor learnt elsewhere is never still.
+// Between the poses found, a detector of its own, whose floor is learnt
+// there, looks again; what it finds counts where its spread over all axes is
+// like the found poses' (a slow move's is far larger).
+template <typename Detect>
+Status detect_between(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
+                      const Eigen::VectorXd& step, double min_duration, const Detect& detect_in,
+                      std::vector<Interval>& found) {
+  if (found.empty()) return Status::Ok();
+  std::vector<double> v;
+  for (const Interval& iv : found) v.push_back(pooled_variance(x, iv, step));
+  const double typical = median_of(v);
+  std::vector<Interval> out;
+  std::size_t from = 0;
+  for (std::size_t p = 0; p <= found.size(); ++p) {
+    const std::size_t to = p < found.size() ? found[p].first : static_cast<std::size_t>(t.size());
+    const auto a = static_cast<Eigen::Index>(from), n = static_cast<Eigen::Index>(to) - a;
+    if (n >= 50 && t[a + n - 1] - t[a] >= 2.0 * min_duration) {
+      const Result<std::vector<Interval>> more =
+          detect_in(Eigen::VectorXd(t.segment(a, n)), Eigen::MatrixXd(x.middleRows(a, n)));
+      if (!more) return more.status();
+      for (Interval iv : *more) {
+        iv.first += from;
+        iv.second += from;
+        if (pooled_variance(x, iv, step) <= 4.0 * typical) out.push_back(iv);
+      }
+    }
+    if (p < found.size()) {
+      out.push_back(found[p]);
+      from = found[p].second + 1;
+    }
+  }
+  found = std::move(out);
+  return Status::Ok();
+}
+
+// Per axis: the spread (sample σ) of the means of `per` consecutive rows
+// over the second half of `rows`, where a settling swing has died out.
+Eigen::VectorXd settled_block_spread(const Eigen::MatrixXd& x,
+                                     const std::vector<Eigen::Index>& rows, std::size_t per) {
+  const std::size_t from = rows.size() / 2, blocks = (rows.size() - from) / per;
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(x.cols());
+  if (blocks < 2) return out;
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(blocks), x.cols());
+  for (std::size_t b = 0; b < blocks; ++b) {
+    for (std::size_t s = 0; s < per; ++s)
+      m.row(static_cast<Eigen::Index>(b)) += x.row(rows[from + b * per + s]);
+  }
+  m /= static_cast<double>(per);
+  const Eigen::RowVectorXd mean = m.colwise().mean();
+  out = ((m.rowwise() - mean).array().square().colwise().sum() / static_cast<double>(blocks - 1))
+            .sqrt()
+            .transpose();
   return out;
 }
 
@@ -299,11 +391,16 @@ Result<std::vector<RecordedPose>> segment_recording(
   const double clip_low = (options.clip_low - rs.centre[0]) / rs.scale;
   const double clip_high = (options.clip_high - rs.centre[0]) / rs.scale;
 
-  Result<std::vector<Interval>> found =
-      k == 1   ? detect<1>(t, x, options, clip_low, clip_high, resolution)
-      : k == 2 ? detect<2>(t, x, options, clip_low, clip_high, resolution)
-               : detect<3>(t, x, options, clip_low, clip_high, resolution);
+  const bool collapse = rows_repeat(x);
+  auto detect_in = [&](const Eigen::VectorXd& tt, const Eigen::MatrixXd& xx) {
+    return k == 1   ? detect<1>(tt, xx, options, clip_low, clip_high, resolution, collapse)
+           : k == 2 ? detect<2>(tt, xx, options, clip_low, clip_high, resolution, collapse)
+                    : detect<3>(tt, xx, options, clip_low, clip_high, resolution, collapse);
+  };
+  Result<std::vector<Interval>> found = detect_in(t, x);
   if (!found) return found.status();
+  if (Status s = detect_between(t, x, step, options.min_still_duration, detect_in, *found); !s.ok())
+    return s;
 
   // The detector's window variance of a dying swing depends on its phase
   // (flat at a peak, steep at a zero crossing, about 5:1 over 25 samples),
@@ -327,8 +424,41 @@ Result<std::vector<RecordedPose>> segment_recording(
       }
       return m;
     };
+    // Also one pose: pieces split by a stretch that stays within 6σ of
+    // them but for a few glitches (a hand's tremor beating above the
+    // detector's floor, a burst of glitched samples); a move between two
+    // poses goes far beyond.
+    auto quiet_between = [&](const Interval& p0, const Interval& p1, const Eigen::VectorXd& m) {
+      Eigen::VectorXd sd = Eigen::VectorXd::Zero(k);
+      for (const Interval& iv : {p0, p1}) {
+        const auto a = static_cast<Eigen::Index>(iv.first),
+                   b = static_cast<Eigen::Index>(iv.second);
+        const Eigen::MatrixXd piece = x.middleRows(a, b - a + 1);
+        const Eigen::RowVectorXd mean = piece.colwise().mean();
+        const Eigen::VectorXd s = ((piece.rowwise() - mean).array().square().colwise().sum() /
+                                   static_cast<double>(std::max<Eigen::Index>(1, b - a)))
+                                      .sqrt()
+                                      .transpose();
+        sd = sd.cwiseMax(s);
+      }
+      const auto from = static_cast<Eigen::Index>(p0.second) + 1;
+      const auto to = static_cast<Eigen::Index>(p1.first);
+      Eigen::Index far = 0;
+      for (Eigen::Index i = from; i < to; ++i) {
+        if (((x.row(i).transpose() - m).cwiseAbs().array() > 6.0 * sd.array()).any()) ++far;
+      }
+      return sd.minCoeff() > 0.0 && far <= 12 + (to - from) / 100;
+    };
     std::vector<Interval> merged;
     for (Interval iv : *found) {
+      if (!merged.empty() && iv.first > merged.back().second) {
+        const Eigen::VectorXd m0 = mean_of(merged.back()), m1 = mean_of(iv);
+        const double g = std::max((m0 - origin).norm(), (m1 - origin).norm());
+        if ((m1 - m0).norm() <= 0.01745 * g && quiet_between(merged.back(), iv, (m0 + m1) / 2.0)) {
+          merged.back().second = iv.second;
+          continue;
+        }
+      }
       if (!merged.empty() && static_cast<Eigen::Index>(iv.first) <=
                                  static_cast<Eigen::Index>(merged.back().second) + kWindow) {
         const Eigen::VectorXd m0 = mean_of(merged.back()), m1 = mean_of(iv);
@@ -387,7 +517,8 @@ Result<std::vector<RecordedPose>> segment_recording(
     }
     std::vector<char> bad(static_cast<std::size_t>(len), 0);
     for (Eigen::Index i = 0; i < len; ++i) {
-      bad[static_cast<std::size_t>(i)] = hampel_glitch(x, i0 + i, i0, i1, white, options.glitch_k);
+      bad[static_cast<std::size_t>(i)] =
+          hampel_glitch(x, i0 + i, i0, i1, white, options.glitch_k, collapse);
     }
     Eigen::VectorXd sum = Eigen::VectorXd::Zero(k), sum2 = Eigen::VectorXd::Zero(k);
     std::vector<Eigen::Index> kept;
@@ -435,7 +566,7 @@ Result<std::vector<RecordedPose>> segment_recording(
         rest_n += 1.0;
       }
       Eigen::Index tried = -1;
-      for (double frac : {0.1, 0.25, 0.5, 1.0}) {
+      for (double frac : {0.0, 0.1, 0.25, 0.5, 1.0}) {
         const double from = t[i0] - frac * options.max_settle_lookback;
         auto j0 = std::max(static_cast<Eigen::Index>(index_at_or_after(t, from)), prev_last + 1);
         // No room to look back (a labelled pose, or one right after the
@@ -447,8 +578,9 @@ Result<std::vector<RecordedPose>> segment_recording(
         keep.reserve(static_cast<std::size_t>(iw - j0 + 1));
         bool clipped = false;
         for (Eigen::Index i = j0; i <= iw; ++i) {
-          const bool glitch = i >= i0 ? bad[static_cast<std::size_t>(i - i0)] != 0
-                                      : hampel_glitch(x, i, j0, i1, white, options.glitch_k);
+          const bool glitch = i >= i0
+                                  ? bad[static_cast<std::size_t>(i - i0)] != 0
+                                  : hampel_glitch(x, i, j0, i1, white, options.glitch_k, collapse);
           if (glitch) continue;
           keep.push_back(i);
           for (Eigen::Index a = 0; a < k; ++a) clipped = clipped || pinned(i, a);
@@ -474,31 +606,42 @@ Result<std::vector<RecordedPose>> segment_recording(
         }
         ft /= static_cast<double>(per);
         fx /= static_cast<double>(per);
-        // The residual a fit may leave per axis: the white noise, or the
-        // still samples' spread where that is less (quantised readings: the
-        // differences then show the step, not the noise).
+        // The residual a fit may leave per axis: the spread of the settled
+        // half's block means, which holds what the model does not (a hand's
+        // tremor; quantised readings, whose differences show the step), or
+        // the white noise where the pose is too short to tell.
         TransientFitOptions fit_options = options.fit;
         std::vector<double>& limit = fit_options.max_residual_rms;
+        const Eigen::VectorXd spread = settled_block_spread(x, kept, per);
         for (Eigen::Index a = 0; a < k; ++a) {
-          const double level = pose.noise[a] > 0.0 ? std::min(white[a], pose.noise[a]) : white[a];
-          limit.push_back(options.max_fit_rms_ratio * level / std::sqrt(static_cast<double>(per)));
+          const double level =
+              spread[a] > 0.0 ? spread[a] : white[a] / std::sqrt(static_cast<double>(per));
+          limit.push_back(options.max_fit_rms_ratio * level);
         }
         const std::vector<double> limits = limit;
         // (A limit of 0 would refuse every fit: no limit where the noise is 0.)
         if (!(*std::min_element(limit.begin(), limit.end()) > 0.0)) limit.clear();
+        // A window that moves no more than the settled half shows no swing:
+        // nothing to fit there (a longer look-back may show one).
+        bool moves = false;
+        for (Eigen::Index a = 0; a < k; ++a) {
+          const double rms = std::sqrt((fx.col(a).array() - fx.col(a).mean()).square().mean());
+          moves = moves || !(rms <= limits[static_cast<std::size_t>(a)]);
+        }
+        if (!moves) continue;
         const Result<TransientFit> f = fit_transient(ft, fx, fit_options);
         // A short window may hold too little of the swing to show it, and a
         // longer one is tried; after a fit, a failure means the window has
         // reached the move (or a still stretch before the swing began).
-        if (!f || !f->oscillation()) {
-          if (pose.transient_fitted) break;
-          continue;
-        }
-        bool fits = true;
-        for (std::size_t a = 0; a < limits.size(); ++a)
+        // A residual ten times the limit has reached the hand's move, which
+        // every longer look-back holds too.
+        bool fits = f.ok(), far = false;
+        for (std::size_t a = 0; f && a < limits.size(); ++a) {
           fits = fits && f->axes[a].residual_rms <= limits[a];
-        if (!fits) {
-          if (pose.transient_fitted) break;
+          far = far || f->axes[a].residual_rms > 10.0 * limits[a];
+        }
+        if (!f || !f->oscillation() || !fits) {
+          if (pose.transient_fitted || far) break;
           continue;
         }
         // The model is linear in the swing angle θ, but a real swing is a
