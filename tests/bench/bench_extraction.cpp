@@ -373,7 +373,7 @@ void write_truth(const testbed::Recording& rec, const fs::path& path) {
     }
     std::fprintf(out, "; oracle mean");
     for (Eigen::Index a = 0; a < m.mean.size(); ++a)
-      std::fprintf(out, " %.4f+-%.4f", m.mean[a], m.sigma[a]);
+      std::fprintf(out, " %.9g+-%.3g", m.mean[a], m.sigma[a]);
     std::fprintf(out, "\n");
   }
   std::fclose(out);

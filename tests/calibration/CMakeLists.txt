@@ -7,6 +7,9 @@ find_package(Ceres 2.1 REQUIRED)
 accelcal_add_test(test_transient_fit SOURCES test_transient_fit.cpp test_segmentation.cpp
                   LIBS accelcal::calibration Ceres::ceres)
 
+# Issue 19: the creep (overdamped settling) fit.
+accelcal_add_test(test_creep_fit SOURCES test_creep_fit.cpp LIBS accelcal::calibration)
+
 if(ACCELCAL_WITH_SIMULATION)
   accelcal_add_test(test_segmentation_swing SOURCES test_segmentation_swing.cpp LIBS
                     accelcal::calibration accelcal::simulation)

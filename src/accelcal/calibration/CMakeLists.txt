@@ -3,6 +3,7 @@ find_package(Ceres 2.1 REQUIRED)
 accelcal_add_host_library(
   calibration
   SOURCES transient_fit.cpp
+          creep_fit.cpp
           segmentation.cpp
           solver.cpp
           reading_frame.cpp
@@ -12,6 +13,7 @@ accelcal_add_host_library(
           pose_guidance.cpp
           guided_session.cpp
   HEADERS transient_fit.hpp
+          creep_fit.hpp
           segmentation.hpp
           solver.hpp
           reading_frame.hpp

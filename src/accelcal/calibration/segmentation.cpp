@@ -5,6 +5,7 @@
 #include <limits>
 #include <utility>
 
+#include "accelcal/calibration/creep_fit.hpp"
 #include "accelcal/static_detector.hpp"
 
 namespace accelcal::calibration {
@@ -287,6 +288,66 @@ Eigen::VectorXd settled_block_spread(const Eigen::MatrixXd& x,
 double sigma_floor(double noise, double step) {
   const double rounding = 3.0 * noise * noise < step * step ? step / std::sqrt(12.0) : 0.0;
   return std::max(rounding, 1e-6);
+}
+
+// A pose that settles without a swing (overdamped, a creep): the offset of
+// offset + A·e^(−rate·τ) over its own rows, in blocks of about fit_rate_hz,
+// where the rows move more than the settled half's spread allows, the fit
+// sees the creep (F beyond the 99.9 % level, in units widened by what
+// correlation its residuals keep) and explains the rows to `max_ratio` times
+// that spread. Writes the pose's mean and σ; false where it does not.
+bool creep_mean(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
+                const std::vector<Eigen::Index>& kept, const SegmentationOptions& options,
+                const Eigen::VectorXd& white, const Eigen::VectorXd& floors, RecordedPose& pose) {
+  const Eigen::Index k = x.cols();
+  const double span = t[kept.back()] - t[kept.front()];
+  if (!(span > 0.0)) return false;
+  const double rate = static_cast<double>(kept.size() - 1) / span;
+  const auto per = static_cast<std::size_t>(std::max(1.0, std::floor(rate / options.fit_rate_hz)));
+  const auto blocks = static_cast<Eigen::Index>(kept.size() / per);
+  if (blocks < 20) return false;
+  Eigen::VectorXd ft = Eigen::VectorXd::Zero(blocks);
+  Eigen::MatrixXd fx = Eigen::MatrixXd::Zero(blocks, k);
+  for (Eigen::Index b = 0; b < blocks; ++b) {
+    for (std::size_t s = 0; s < per; ++s) {
+      const Eigen::Index i = kept[static_cast<std::size_t>(b) * per + s];
+      ft[b] += t[i];
+      fx.row(b) += x.row(i);
+    }
+  }
+  ft /= static_cast<double>(per);
+  fx /= static_cast<double>(per);
+  const Eigen::VectorXd spread = settled_block_spread(x, kept, per);
+  Eigen::VectorXd limit(k);
+  bool moves = false;
+  for (Eigen::Index a = 0; a < k; ++a) {
+    limit[a] = options.max_fit_rms_ratio *
+               (spread[a] > 0.0 ? spread[a] : white[a] / std::sqrt(static_cast<double>(per)));
+    const double rms = std::sqrt((fx.col(a).array() - fx.col(a).mean()).square().mean());
+    moves = moves || !(rms <= limit[a]);
+  }
+  if (!moves) return false;
+  const Result<CreepFit> f = fit_creep(ft, fx);
+  if (!f) return false;
+  Eigen::MatrixXd res = fx;
+  for (Eigen::Index b = 0; b < blocks; ++b) {
+    res.row(b) -= (f->offset + std::exp(-f->rate * (ft[b] - ft[0])) * f->amplitude).transpose();
+  }
+  std::vector<Eigen::Index> rows(static_cast<std::size_t>(blocks));
+  for (Eigen::Index b = 0; b < blocks; ++b) rows[static_cast<std::size_t>(b)] = b;
+  Eigen::VectorXd widen = Eigen::VectorXd::Ones(k);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    const double sd = f->residual_rms[a], n = static_cast<double>(blocks);
+    if (sd > 0.0) widen[a] = std::max(1.0, batch_sigma(res, rows, a, sd) * std::sqrt(n) / sd);
+  }
+  const double w2 = widen.maxCoeff() * widen.maxCoeff();
+  if (!(f->f_statistic > creep_f_threshold(static_cast<int>(k)) * w2) ||
+      !(f->residual_rms.array() <= limit.array()).all()) {
+    return false;
+  }
+  pose.mean = f->offset;
+  pose.mean_sigma = f->offset_sigma.cwiseProduct(widen).cwiseMax(floors);
+  return true;
 }
 
 Status check_options(const SegmentationOptions& options, Eigen::Index k) {
@@ -694,6 +755,10 @@ Result<std::vector<RecordedPose>> segment_recording(
         }
         pose.transient_fitted = true;
         pose.settle_begin = t[j0];
+      }
+      if (!pose.transient_fitted && creep_mean(t, x, kept, options, white, floors, pose)) {
+        pose.transient_fitted = true;
+        pose.settle_begin = t[i0];
       }
     }
     prev_last = i1;
