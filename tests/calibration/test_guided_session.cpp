@@ -71,6 +71,32 @@ TEST(GuidedSession, UnattendedSessionsReachTheTargetHonestly) {
   EXPECT_LT(zmax, 4.5);
 }
 
+// A pose is taken while the board still swings (the swing fit), well
+// before the swing has died out (about 3 s of 1/σ ≈ 0.8 s).
+TEST(GuidedSession, APoseIsTakenWhileItStillSwings) {
+  GuidedSession session;
+  simulation::HandDevice hand = test_support::guided_hand(11);
+  std::vector<double> delays;
+  double landed = -1.0;
+  hand.move_to(session.next_orientation().u, 0);
+  while (hand.time() < 120.0) {
+    const bool was_moving = hand.moving();
+    const simulation::Sample s = hand.next();
+    if (was_moving && !hand.moving()) landed = s.t;
+    const SessionEvent e = session.push(s.t, s.reading, s.temp_c);
+    if (e.kind == Kind::kNone || e.kind == Kind::kMoving) continue;
+    if (landed >= 0.0) delays.push_back(s.t - landed);
+    if (e.kind != Kind::kAccepted && e.kind != Kind::kTooClose && e.kind != Kind::kMoved) break;
+    hand.move_to(session.next_orientation().u, static_cast<int>(delays.size()));
+  }
+  ASSERT_GE(delays.size(), 12u);
+  std::sort(delays.begin(), delays.end());
+  std::printf("let go to measured: median %.2f s, max %.2f s\n", delays[delays.size() / 2],
+              delays.back());
+  EXPECT_LT(delays[delays.size() / 2], 1.0);
+  EXPECT_LT(delays.back(), 2.0);
+}
+
 TEST(GuidedSession, ADeviceThatNeverKeepsStill) {
   simulation::SensorModel sensor;
   simulation::MotionModel motion;
@@ -123,6 +149,26 @@ struct Feeder {
     return false;
   }
 };
+
+// A hand that still presses or lifts the board (the reading's norm creeps,
+// 50 mg/s) is not taken, however long: no swing explains it. Once it keeps
+// still, the pose is taken at its final value.
+TEST(GuidedSession, AHandThatStillMovesIsNotTaken) {
+  GuidedSession session;
+  Feeder f(session);
+  const Eigen::Vector3d u = session.next_orientation().u;
+  for (double end = f.t + 4.0, start = f.t; f.t < end; f.t += 0.01) {
+    const Eigen::Vector3d r = u * (1.0 + 0.05 * (f.t - start)) +
+                              Eigen::Vector3d(f.noise(f.rng), f.noise(f.rng), f.noise(f.rng));
+    const SessionEvent e = session.push(f.t, r, std::nan(""));
+    if (e.kind != Kind::kNone) f.events.push_back(e);
+  }
+  EXPECT_FALSE(f.saw(Kind::kAccepted));
+  f.hold(1.2 * u, 2.0);
+  ASSERT_TRUE(f.saw(Kind::kAccepted));
+  ASSERT_EQ(session.poses().size(), 1u);
+  EXPECT_NEAR(session.poses()[0].mean.norm(), 1.2, 1.5e-3);
+}
 
 TEST(GuidedSession, APoseRepeatedIsTooClose) {
   GuidedSession session;

@@ -2,8 +2,11 @@
 // happens — the logic of `accelcal guide` without any input or output.
 //
 // The session asks for an orientation, watches the samples, and accepts a
-// pose as soon as the device has settled and its static value is known well
-// enough (from the settled tail of the still stretch: no fixed waiting time).
+// pose as soon as its static value is known well enough along gravity, while
+// the device may still swing: the study's damped swing (Model 2) is fitted
+// over the samples since the hand let go, the rotation's pull towards the
+// centre corrected, and a fit that does not explain the data to the noise
+// (the hand still moves) is not used. No fixed waiting time.
 // It rejects a pose too close to one it has (it adds little) and a pose the
 // calibrator finds inconsistent with the rest (it moved). After every pose
 // from the ninth on it solves the gravity-norm calibration and stops when
@@ -20,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstddef>
 #include <limits>
 #include <optional>
@@ -28,7 +32,6 @@
 
 #include "accelcal/calibration/gravity_norm.hpp"
 #include "accelcal/calibration/pose_guidance.hpp"
-#include "accelcal/calibration/segmentation.hpp"
 
 namespace accelcal::calibration {
 
@@ -49,7 +52,7 @@ struct GuidedSessionOptions {
   /// The σ of a pose's radial mean at which it is accepted; 0: half of
   /// target_bias (12 poses spread by the plan then give about 0.6 of it).
   double pose_sigma = 0.0;
-  /// Still time a pose needs at least, s (the swing fit does the rest).
+  /// The shortest window a pose is fitted over, s.
   double min_still_s = 0.3;
   /// Give up a pose after this long without an acceptable still stretch, s.
   double still_timeout_s = 30.0;
@@ -108,13 +111,23 @@ class GuidedSession {
 
  private:
   enum class State { kWaitStill, kWaitMove };
+  // A pose's static value from a window of the buffer.
+  struct PoseFit {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    Eigen::Vector3d sigma = Eigen::Vector3d::Zero();
+    std::size_t from = 0;                 // the window's first sample
+    std::size_t used = 0;                 // samples behind the mean (glitches aside)
+    std::array<std::size_t, 3> pinned{};  // of those, at or beyond the clip limits
+  };
   void choose_next();
-  SessionEvent try_accept(double now, double limit);
+  std::optional<PoseFit> fit_window(std::size_t from) const;
+  std::optional<PoseFit> find_pose(double now) const;
+  SessionEvent try_accept(double now);
+  SessionEvent accept(const PoseFit& p, double now);
   SessionEvent solve();
 
   GuidedSessionOptions options_;
   double pose_sigma_ = 0.0;
-  SegmentationOptions seg_;
   State state_ = State::kWaitStill;
   // Samples since the device left the last pose (kWaitStill).
   std::vector<double> t_;
