@@ -22,7 +22,10 @@
 // The promise (issue 19): median ratio ≤ 1.2 and z within [0.7, 1.3] in every
 // family, and no refusal. Exits 1 when it breaks, 0 when it holds.
 //
-//   bench_extraction [--seeds=N] [--family=NAME] [--keep=DIR] [--verbose]
+//   bench_extraction [--quick] [--seeds=N] [--family=NAME] [--keep=DIR] [--verbose]
+//
+// --quick (CI): 5 seeds per family, and only what breaks the promise by far
+// fails (a refusal, a median ratio above 1.6, z outside [0.3, 2.0]).
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -485,10 +488,13 @@ void run_seed(const testbed::Family& f, std::uint64_t seed, const fs::path& dir,
 int main(int argc, char** argv) {
   int seeds = 100;
   std::string only, keep;
-  bool verbose = false;
+  bool verbose = false, quick = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a.rfind("--seeds=", 0) == 0) {
+    if (a == "--quick") {
+      quick = true;
+      seeds = 5;
+    } else if (a.rfind("--seeds=", 0) == 0) {
       seeds = std::atoi(a.c_str() + 8);
     } else if (a.rfind("--family=", 0) == 0) {
       only = a.substr(9);
@@ -497,8 +503,9 @@ int main(int argc, char** argv) {
     } else if (a == "--verbose") {
       verbose = true;
     } else {
-      std::fprintf(
-          stderr, "usage: bench_extraction [--seeds=N] [--family=NAME] [--keep=DIR] [--verbose]\n");
+      std::fprintf(stderr,
+                   "usage: bench_extraction [--quick] [--seeds=N] [--family=NAME] [--keep=DIR] "
+                   "[--verbose]\n");
       return 2;
     }
   }
@@ -527,14 +534,18 @@ int main(int argc, char** argv) {
     const double med = median(r.ratios);
     const double rms_ratio = std::sqrt(r.tool_ss / r.oracle_ss);
     const double z = r.z_n > 0 ? std::sqrt(r.z_ss / r.z_n) : kNan;
-    const bool ok = r.refused_tool == 0 && med <= 1.2 && z >= 0.7 && z <= 1.3;
+    // --quick: a few seeds cannot test the promise, only catch what breaks it
+    // by far (a refusal, 1.6 times the oracle's error, σ off threefold).
+    const bool ok = r.refused_tool == 0 && (quick ? med <= 1.6 && z >= 0.3 && z <= 2.0
+                                                  : med <= 1.2 && z >= 0.7 && z <= 1.3);
     pass = pass && ok;
     std::printf("| %s | %d | %d / %d | %.2f | %.2f | %.2f | %d | %s |\n", r.name.c_str(), r.seeds,
                 r.refused_tool, r.refused_oracle, med, rms_ratio, z, r.fixture_error,
                 ok ? "holds" : "BREAKS");
   }
-  std::printf("\n%s  median ratio <= 1.2, bias z RMS in [0.7, 1.3], no refusal, in every family\n",
-              pass ? "PASS" : "FAIL");
+  std::printf("\n%s  %s, in every family\n", pass ? "PASS" : "FAIL",
+              quick ? "quick (5 seeds): median ratio <= 1.6, bias z RMS in [0.3, 2.0], no refusal"
+                    : "median ratio <= 1.2, bias z RMS in [0.7, 1.3], no refusal");
   if (keep.empty()) fs::remove_all(dir);
   return pass ? 0 : 1;
 }

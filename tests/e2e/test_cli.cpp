@@ -610,6 +610,15 @@ TEST_F(Cli, PosesAtTheFullScaleAreLeftOut) {
   EXPECT_EQ(r.err.find("full scale"), std::string::npos) << r.err;
   const auto blind = nlohmann::json::parse(slurp(path("blind.json")));
   EXPECT_GT(blind["pose_list"].size(), static_cast<std::size_t>(cal.poses));
+  // Each pose says the 1 sigma of its mean, which the fit weighs it by.
+  for (const auto& p : blind["pose_list"]) {
+    ASSERT_EQ(p.at("mean_sigma").size(), 3u) << p;
+    EXPECT_GT(p["mean_sigma"][0].get<double>(), 0.0) << p;
+    // (A pinned pose's noise is 0; its σ is the floor.)
+    if (p["noise"][0].get<double>() > 0.0) {
+      EXPECT_LT(p["mean_sigma"][0].get<double>(), p["noise"][0].get<double>()) << p;
+    }
+  }
 
   // --full-scale given: it replaces the recording's; every pose pinned is
   // too few poses (exit 3), and nonsense is exit 2.

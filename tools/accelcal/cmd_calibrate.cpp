@@ -592,14 +592,16 @@ int run_calibrate(const CalibrateOptions& o) {
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const PoseEstimate& p = poses[i];
     rejected += p.rejected;
-    nlohmann::ordered_json j = {{"label", p.label},
-                                {"t_begin", p.t_begin},
-                                {"t_end", p.t_end},
-                                {"samples", p.samples},
-                                {"glitches_dropped", p.rejected},
-                                {"transient_fitted", p.transient_fitted},
-                                {"mean", {p.mean.x(), p.mean.y(), p.mean.z()}},
-                                {"noise", {p.noise.x(), p.noise.y(), p.noise.z()}}};
+    nlohmann::ordered_json j = {
+        {"label", p.label},
+        {"t_begin", p.t_begin},
+        {"t_end", p.t_end},
+        {"samples", p.samples},
+        {"glitches_dropped", p.rejected},
+        {"transient_fitted", p.transient_fitted},
+        {"mean", {p.mean.x(), p.mean.y(), p.mean.z()}},
+        {"mean_sigma", {p.mean_sigma.x(), p.mean_sigma.y(), p.mean_sigma.z()}},
+        {"noise", {p.noise.x(), p.noise.y(), p.noise.z()}}};
     if (std::isfinite(p.temp_c)) j["temp_c"] = p.temp_c;
     j["used"] = std::find(out.dropped.begin(), out.dropped.end(), i) == out.dropped.end();
     pose_list.push_back(j);
