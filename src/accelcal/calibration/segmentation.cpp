@@ -263,6 +263,28 @@ Status detect_between(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
   return Status::Ok();
 }
 
+// How much correlation the settled half of `rows` keeps beyond blocks of
+// `per` rows on axis a (≥ 1): what a fit over such blocks, which takes them
+// as independent, is short of. (Measured on rows, repeated rows would count
+// twice: once in the blocks, once in the widening.)
+double block_widen(const Eigen::MatrixXd& x, const std::vector<Eigen::Index>& rows, std::size_t per,
+                   Eigen::Index a) {
+  const std::size_t from = rows.size() / 2, blocks = (rows.size() - from) / per;
+  if (blocks < 2) return 1.0;
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(blocks), 1);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    for (std::size_t s = 0; s < per; ++s)
+      m(static_cast<Eigen::Index>(b), 0) += x(rows[from + b * per + s], a);
+  }
+  m /= static_cast<double>(per);
+  const double sd =
+      std::sqrt((m.array() - m.mean()).square().sum() / static_cast<double>(blocks - 1));
+  if (!(sd > 0.0)) return 1.0;
+  std::vector<Eigen::Index> idx(blocks);
+  for (std::size_t b = 0; b < blocks; ++b) idx[b] = static_cast<Eigen::Index>(b);
+  return std::max(1.0, batch_sigma(m, idx, 0, sd) * std::sqrt(static_cast<double>(blocks)) / sd);
+}
+
 // Per axis: the spread (sample σ) of the means of `per` consecutive rows
 // over the second half of `rows`, where a settling swing has died out.
 Eigen::VectorXd settled_block_spread(const Eigen::MatrixXd& x,
@@ -736,12 +758,14 @@ Result<std::vector<RecordedPose>> segment_recording(
         for (Eigen::Index a = 0; a < k; ++a) {
           const double o = f->axes[static_cast<std::size_t>(a)].offset +
                            (gnorm > 0.0 ? radial_bias * gvec[a] / gnorm : 0.0);
-          // The fit's σ assumes independent samples: widened by what batch
-          // means show of repeated rows and correlated noise once settled.
+          // The fit's σ assumes independent blocks: widened by what batch
+          // means show of correlation beyond them once settled; the rest's
+          // per-row σ by what they show beyond a row (repeated rows).
           const SettledNoise settled = settled_noise(x, kept, a);
           const double per_sample =
               settled.per_sample > 0.0 ? settled.per_sample : stat[a] * std::sqrt(m);
-          const double s = f->axes[static_cast<std::size_t>(a)].offset_sigma * settled.widen;
+          const double s =
+              f->axes[static_cast<std::size_t>(a)].offset_sigma * block_widen(x, kept, per, a);
           pose.mean[a] = o;
           pose.mean_sigma[a] = s;
           // With the settled rest: inverse-variance weighted (its σ from the
