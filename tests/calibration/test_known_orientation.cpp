@@ -201,6 +201,37 @@ TEST(KnownOrientation3, EstimatesTheFixtureError) {
   }
 }
 
+// Which explanation the scatter supports: an imprecise fixture moves each
+// reading across gravity only; a model misfit (here a reading that grows
+// with its square) also along it; noise neither.
+TEST(KnownOrientation3, SaysWhetherTheFixtureOrTheModelExplainsTheScatter) {
+  std::mt19937_64 rng(37);
+  const Truth3 t = make_truth3(rng);
+  KnownOrientationOptions o;
+  o.estimate_orientation_sigma = true;
+  int noise = 0, fixture = 0, misfit = 0;
+  for (int run = 0; run < 20; ++run) {
+    const auto plain = calibrate_axis3_known(simulate3(t, cube_refs(), 0.0005, 0.0, rng), o);
+    ASSERT_TRUE(plain.ok()) << plain.status().message();
+    noise += std::string(scatter_explanation(*plain)) == "noise";
+    const auto tilted = calibrate_axis3_known(simulate3(t, cube_refs(), 0.0005, 0.3, rng), o);
+    ASSERT_TRUE(tilted.ok()) << tilted.status().message();
+    EXPECT_TRUE(tilted->orientation_sigma_estimated);
+    fixture += std::string(scatter_explanation(*tilted)) == "fixture error";
+    std::vector<KnownPose3> bent = simulate3(t, cube_refs(), 0.0005, 0.0, rng);
+    for (KnownPose3& p : bent) p.mean += 0.005 * p.mean.cwiseProduct(p.mean);
+    const auto nonlinear = calibrate_axis3_known(bent, o);
+    ASSERT_TRUE(nonlinear.ok()) << nonlinear.status().message();
+    misfit += std::string(scatter_explanation(*nonlinear)) == "model misfit";
+  }
+  // Exact fixtures: a fixture error is estimated where the exact fit fails
+  // at 95 % or drops a pose (docs/calibration.md), 3 runs in 20 here.
+  EXPECT_GE(noise, 15);
+  EXPECT_GE(fixture, 18);
+  // A 5 mg misfit over 0.5 mg noise: its part along gravity is beyond 99 %.
+  EXPECT_GE(misfit, 18);
+}
+
 TEST(KnownOrientation3, FitsTheBiasTemperatureCoefficient) {
   std::mt19937_64 rng(4);
   Truth3 t = make_truth3(rng);

@@ -183,6 +183,15 @@ TEST_F(Cli, KnownOrientationFitsDriftAndWritesResiduals) {
   EXPECT_TRUE(cal.extra["fixture_error_estimated"].get<bool>());
   EXPECT_GT(cal.extra["fixture_error_prior_deg"].get<double>(), 0.01);
   EXPECT_LT(cal.extra["fixture_error_prior_deg"].get<double>(), 0.2);
+  // ... and what is left along gravity, where no orientation error reaches,
+  // is noise: the fixture explains the scatter, and the summary says so.
+  EXPECT_EQ(cal.extra["scatter_explained_by"].get<std::string>(), "fixture error");
+  EXPECT_GT(cal.extra["scatter_other_dof"].get<double>(), 0.0);
+  const Outcome text = run("calibrate --input tc.csv --out tc2.json");
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_NE(text.out.find("the fixture, or a tilt left in the pose means, explains it"),
+            std::string::npos)
+      << text.out;
 
   // One residual row per sample of the used poses, in g.
   std::ifstream in(path("res.csv"));

@@ -184,6 +184,11 @@ void add_known_fit(const calibration::KnownOrientationFit& f, const std::vector<
   out.extra["pose_residuals"] = f.pose_residuals;
   out.extra["fixture_error_prior_deg"] = f.orientation_sigma_deg;
   out.extra["fixture_error_estimated"] = f.orientation_sigma_estimated;
+  out.extra["scatter_orientation_chi2"] = f.chi2_orientation;
+  out.extra["scatter_orientation_dof"] = f.dof_orientation;
+  out.extra["scatter_other_chi2"] = f.chi2_other;
+  out.extra["scatter_other_dof"] = f.dof_other;
+  out.extra["scatter_explained_by"] = calibration::scatter_explanation(f);
   if (f.dof <= 0) out.extra["held_out_norm_rms"] = nullptr;  // an exact solve: nothing to check
   if (f.orientation_sigma_deg > 0.0) {
     nlohmann::ordered_json e = nlohmann::ordered_json::array();
@@ -194,6 +199,26 @@ void add_known_fit(const calibration::KnownOrientationFit& f, const std::vector<
   out.suggested = f.diagnostics.suggested_orientations;
   out.poses_to_target = f.diagnostics.poses_to_target;
   out.dropped = f.dropped;
+}
+
+// Which explanation the scatter supports (docs/calibration.md, "Fixture
+// error or misfit"): what remains where no orientation error reaches.
+std::string scatter_text(const nlohmann::ordered_json& extra) {
+  const std::string why = extra.value("scatter_explained_by", std::string());
+  if (why == "not tested") return "";
+  if (extra.value("scatter_other_dof", 0.0) <= 0.0) {
+    return "    one axis cannot tell a fixture error from a model misfit\n";
+  }
+  const std::string rest = "chi2 " + fixed(extra.value("scatter_other_chi2", 0.0), 1) + " over " +
+                           fixed(extra.value("scatter_other_dof", 0.0), 1);
+  if (why == "model misfit") {
+    return "    and the model misfits: where no orientation error reaches (along gravity) the "
+           "poses still scatter beyond their noise (" +
+           rest + ")\n";
+  }
+  return "    along gravity, where no orientation error reaches, the poses scatter as their noise "
+         "does (" +
+         rest + "): the fixture, or a tilt left in the pose means, explains it\n";
 }
 
 [[noreturn]] void refuse_known(const Status& st,
@@ -690,6 +715,7 @@ int run_calibrate(const CalibrateOptions& o) {
          "orientation off by "
       << fixed(out.extra.value("fixture_error_prior_deg", 0.0), 3)
       << " deg (1 sigma, estimated; --fixture-error-deg sets it)\n";
+    s << scatter_text(out.extra);
   }
   if (have_truth) {
     s << (worst_z <= 3.0 ? "  verdict: every parameter is within 3 sigma of the truth.\n"

@@ -425,6 +425,67 @@ bool diagnose(const double* p, const std::vector<PoseData>& d, const std::vector
 }
 
 // What the engine hands back to the model-specific wrappers.
+// The χ² at s over the used poses split into what each pose's orientation
+// error could explain (its whitened residual projected on the column space of
+// ∂residual/∂δ, by central differences) and the rest; the degrees of freedom
+// of each, the parameters shared in proportion.
+template <class Model>
+void split_chi2(const State<Model>& s, const std::vector<PoseData>& d,
+                const std::vector<std::size_t>& used, int params, KnownOrientationFit& f) {
+  constexpr std::size_t kD = Model::kD, kK = Model::kK;
+  // A rotation keeps a reading's length: with 2 and 3 axes one direction is
+  // always out of its reach (numerically, the differences may not say so).
+  constexpr std::size_t kMaxRank = kD == 1 ? 1 : kD - 1;
+  constexpr double kH = 1e-6;  // rad
+  using Vec = std::array<double, kD>;
+  const auto dot = [](const Vec& x, const Vec& y) {
+    double sum = 0.0;
+    for (std::size_t c = 0; c < kD; ++c) sum += x[c] * y[c];
+    return sum;
+  };
+  double dims_o = 0.0, dims_r = 0.0;
+  for (std::size_t i : used) {
+    const PoseCost<Model> cost(d[i]);
+    std::array<double, kK> nu = s.nu[i];
+    Vec z{};
+    cost(s.p.data(), s.k.data(), nu.data(), z.data());
+    double reading = 0.0;  // the whitened reading's size, the scale of "no effect"
+    for (std::size_t c = 0; c < kD; ++c) reading += std::pow(d[i].obs[c] / d[i].sigma[c], 2);
+    // An orthonormal basis of ∂residual/∂δ's columns (Gram–Schmidt): a
+    // column within 1e-6 of the reading's or the largest column's size adds nothing (1 axis at 0°
+    // or 180°, 3 axes' rotation about the reading itself).
+    std::vector<Vec> basis;
+    double scale = std::sqrt(reading);
+    for (std::size_t c = 0; c < kK && basis.size() < kMaxRank; ++c) {
+      Vec up{}, down{}, col{};
+      nu[c] = s.nu[i][c] + kH;
+      cost(s.p.data(), s.k.data(), nu.data(), up.data());
+      nu[c] = s.nu[i][c] - kH;
+      cost(s.p.data(), s.k.data(), nu.data(), down.data());
+      nu[c] = s.nu[i][c];
+      for (std::size_t r = 0; r < kD; ++r) col[r] = (up[r] - down[r]) / (2.0 * kH);
+      scale = std::max(scale, std::sqrt(dot(col, col)));
+      for (const Vec& q : basis) {
+        const double w = dot(q, col);
+        for (std::size_t r = 0; r < kD; ++r) col[r] -= w * q[r];
+      }
+      const double len = std::sqrt(dot(col, col));
+      if (!(len > 1e-6 * scale)) continue;
+      for (double& e : col) e /= len;
+      basis.push_back(col);
+    }
+    double along = 0.0;
+    for (const Vec& q : basis) along += dot(q, z) * dot(q, z);
+    f.chi2_orientation += along;
+    f.chi2_other += std::max(0.0, dot(z, z) - along);
+    dims_o += static_cast<double>(basis.size());
+    dims_r += static_cast<double>(kD - basis.size());
+  }
+  const double all = dims_o + dims_r;
+  f.dof_orientation = dims_o - params * dims_o / all;
+  f.dof_other = dims_r - params * dims_r / all;
+}
+
 template <class Model>
 struct EngineResult {
   std::array<double, Model::kP> p{};
@@ -571,6 +632,7 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
   }
   f.dof = static_cast<int>(used.size()) * Model::kD - params;
   f.chi2 = chi2;
+  split_chi2(*fin, d, used, params, f);
   f.covariance_scale = covariance_factor(set.scaling, chi2, f.dof);
   f.covariance = f.covariance_scale * Eigen::MatrixXd(c);
   f.orientation_sigma_deg = set.prior_sigma / kDeg;
@@ -720,6 +782,23 @@ double sigma_of(const Eigen::MatrixXd& cov, int j) {
 }
 
 }  // namespace
+
+const char* scatter_explanation(const KnownOrientationFit& fit) {
+  const auto beyond = [](double chi2, double dof) {
+    return dof > 0.0 && chi2 > chi2_quantile_99(dof);
+  };
+  if (!(fit.dof_orientation > 0.0) && !(fit.dof_other > 0.0)) return "not tested";
+  if (!(fit.dof_other > 0.0)) {
+    return fit.orientation_sigma_estimated || beyond(fit.chi2_orientation, fit.dof_orientation)
+               ? "fixture error or model misfit"
+               : "noise";
+  }
+  if (beyond(fit.chi2_other, fit.dof_other)) return "model misfit";
+  if (fit.orientation_sigma_estimated || beyond(fit.chi2_orientation, fit.dof_orientation)) {
+    return "fixture error";
+  }
+  return "noise";
+}
 
 Result<Axis1KnownResult> calibrate_axis1_known(const std::vector<KnownPose1>& poses,
                                                const KnownOrientationOptions& options,

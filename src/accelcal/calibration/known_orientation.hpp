@@ -129,11 +129,28 @@ struct KnownOrientationFit {
   /// Per input pose: the fitted orientation error δ_i (rad; the rotation
   /// vector for 3 axes); zero when orientation_sigma_deg is 0.
   std::vector<Eigen::Vector3d> orientation_error;
+  /// Which explanation the scatter supports (docs/calibration.md, "Fixture
+  /// error or misfit"): the χ² at the solution split into the part an
+  /// orientation error of each pose could explain (the whitened residual
+  /// along ∂prediction/∂δ: across gravity) and the rest (along it), each
+  /// with its dimensions less its share of the parameters. One axis has a
+  /// rest only from poses at 0° or 180° (else dof_other 0: it cannot tell).
+  double chi2_orientation = 0.0, chi2_other = 0.0;
+  double dof_orientation = 0.0, dof_other = 0.0;
   std::vector<std::size_t> dropped;  ///< dropped (moved) poses, ascending
   std::size_t poses_used = 0;
   std::size_t samples_used = 0;
   KnownOrientationDiagnostics diagnostics;
 };
+
+/// Which explanation the scatter supports, at the 99 % level of each part's
+/// χ²: "model misfit" when the part no orientation error can explain
+/// exceeds it (at the solution, after any estimated fixture error), else
+/// "fixture error" when a fixture error was estimated or the other part
+/// exceeds it (a tilt left in the pose means looks the same), else "noise";
+/// with one axis "fixture error or model misfit" for either; "not tested"
+/// without a solution.
+const char* scatter_explanation(const KnownOrientationFit& fit);
 
 struct Axis1KnownResult : KnownOrientationFit {
   Axis1Params<double> params{};  ///< a, b (readings' unit)
