@@ -482,6 +482,7 @@ void split_chi2(const State<Model>& s, const std::vector<PoseData>& d,
     dims_r += static_cast<double>(kD - basis.size());
   }
   const double all = dims_o + dims_r;
+  if (!(all > 0.0)) return;
   f.dof_orientation = dims_o - params * dims_o / all;
   f.dof_other = dims_r - params * dims_r / all;
 }
