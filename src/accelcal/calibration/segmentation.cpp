@@ -263,46 +263,81 @@ Status detect_between(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
   return Status::Ok();
 }
 
+// The means of `per` consecutive rows of rows[from, …) (whole blocks only):
+// their times and readings. What the fits see instead of the rows.
+struct Blocks {
+  Eigen::VectorXd t;
+  Eigen::MatrixXd x;
+};
+Blocks block_means(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
+                   const std::vector<Eigen::Index>& rows, std::size_t from, std::size_t per) {
+  const auto n = static_cast<Eigen::Index>((rows.size() - from) / per);
+  Blocks out{Eigen::VectorXd::Zero(n), Eigen::MatrixXd::Zero(n, x.cols())};
+  for (Eigen::Index b = 0; b < n; ++b) {
+    for (std::size_t s = 0; s < per; ++s) {
+      const Eigen::Index i = rows[from + static_cast<std::size_t>(b) * per + s];
+      out.t[b] += t[i];
+      out.x.row(b) += x.row(i);
+    }
+  }
+  out.t /= static_cast<double>(per);
+  out.x /= static_cast<double>(per);
+  return out;
+}
+
+// How much the rows of m (in order) widen the σ of a mean on axis a beyond
+// what their spread sd gives as white noise (≥ 1; batch means).
+double widening(const Eigen::MatrixXd& m, Eigen::Index a, double sd) {
+  if (!(sd > 0.0)) return 1.0;
+  std::vector<Eigen::Index> idx(static_cast<std::size_t>(m.rows()));
+  for (Eigen::Index b = 0; b < m.rows(); ++b) idx[static_cast<std::size_t>(b)] = b;
+  return std::max(1.0, batch_sigma(m, idx, a, sd) * std::sqrt(static_cast<double>(m.rows())) / sd);
+}
+
 // How much correlation the settled half of `rows` keeps beyond blocks of
 // `per` rows on axis a (≥ 1): what a fit over such blocks, which takes them
 // as independent, is short of. (Measured on rows, repeated rows would count
 // twice: once in the blocks, once in the widening.)
-double block_widen(const Eigen::MatrixXd& x, const std::vector<Eigen::Index>& rows, std::size_t per,
-                   Eigen::Index a) {
-  const std::size_t from = rows.size() / 2, blocks = (rows.size() - from) / per;
+double block_widen(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
+                   const std::vector<Eigen::Index>& rows, std::size_t per, Eigen::Index a) {
+  const Blocks m = block_means(t, x, rows, rows.size() / 2, per);
+  const Eigen::Index blocks = m.x.rows();
   if (blocks < 2) return 1.0;
-  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(blocks), 1);
-  for (std::size_t b = 0; b < blocks; ++b) {
-    for (std::size_t s = 0; s < per; ++s)
-      m(static_cast<Eigen::Index>(b), 0) += x(rows[from + b * per + s], a);
-  }
-  m /= static_cast<double>(per);
-  const double sd =
-      std::sqrt((m.array() - m.mean()).square().sum() / static_cast<double>(blocks - 1));
-  if (!(sd > 0.0)) return 1.0;
-  std::vector<Eigen::Index> idx(blocks);
-  for (std::size_t b = 0; b < blocks; ++b) idx[b] = static_cast<Eigen::Index>(b);
-  return std::max(1.0, batch_sigma(m, idx, 0, sd) * std::sqrt(static_cast<double>(blocks)) / sd);
+  const Eigen::VectorXd v = m.x.col(a);
+  return widening(
+      m.x, a, std::sqrt((v.array() - v.mean()).square().sum() / static_cast<double>(blocks - 1)));
 }
 
-// Per axis: the spread (sample σ) of the means of `per` consecutive rows
-// over the second half of `rows`, where a settling swing has died out.
-Eigen::VectorXd settled_block_spread(const Eigen::MatrixXd& x,
-                                     const std::vector<Eigen::Index>& rows, std::size_t per) {
-  const std::size_t from = rows.size() / 2, blocks = (rows.size() - from) / per;
-  Eigen::VectorXd out = Eigen::VectorXd::Zero(x.cols());
-  if (blocks < 2) return out;
-  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(blocks), x.cols());
-  for (std::size_t b = 0; b < blocks; ++b) {
-    for (std::size_t s = 0; s < per; ++s)
-      m.row(static_cast<Eigen::Index>(b)) += x.row(rows[from + b * per + s]);
+// The residual a fit over blocks of `per` rows may leave per axis:
+// max_ratio times the spread of the settled half's block means, which holds
+// what the model does not (a hand's tremor; quantised readings, whose
+// differences show the step), or the white noise where the pose is too short
+// to tell.
+Eigen::VectorXd residual_limits(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
+                                const std::vector<Eigen::Index>& rows, std::size_t per,
+                                const Eigen::VectorXd& white, double max_ratio) {
+  const Blocks m = block_means(t, x, rows, rows.size() / 2, per);
+  const auto blocks = static_cast<double>(m.x.rows());
+  Eigen::VectorXd limit(x.cols());
+  for (Eigen::Index a = 0; a < x.cols(); ++a) {
+    double spread = 0.0;
+    if (blocks >= 2.0) {
+      const Eigen::VectorXd v = m.x.col(a);
+      spread = std::sqrt((v.array() - v.mean()).square().sum() / (blocks - 1.0));
+    }
+    limit[a] = max_ratio * (spread > 0.0 ? spread : white[a] / std::sqrt(static_cast<double>(per)));
   }
-  m /= static_cast<double>(per);
-  const Eigen::RowVectorXd mean = m.colwise().mean();
-  out = ((m.rowwise() - mean).array().square().colwise().sum() / static_cast<double>(blocks - 1))
-            .sqrt()
-            .transpose();
-  return out;
+  return limit;
+}
+
+// Whether block means move more than `limit` allows on some axis: a window
+// that moves no more than the settled half shows nothing to fit.
+bool moves(const Eigen::MatrixXd& fx, const Eigen::VectorXd& limit) {
+  for (Eigen::Index a = 0; a < fx.cols(); ++a) {
+    const double rms = std::sqrt((fx.col(a).array() - fx.col(a).mean()).square().mean());
+    if (!(rms <= limit[a])) return true;
+  }
+  return false;
 }
 
 // What no averaging removes: the rounding when the noise is under half a
@@ -326,42 +361,21 @@ bool creep_mean(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
   if (!(span > 0.0)) return false;
   const double rate = static_cast<double>(kept.size() - 1) / span;
   const auto per = static_cast<std::size_t>(std::max(1.0, std::floor(rate / options.fit_rate_hz)));
-  const auto blocks = static_cast<Eigen::Index>(kept.size() / per);
+  const Blocks fb = block_means(t, x, kept, 0, per);
+  const Eigen::VectorXd& ft = fb.t;
+  const Eigen::MatrixXd& fx = fb.x;
+  const Eigen::Index blocks = ft.size();
   if (blocks < 20) return false;
-  Eigen::VectorXd ft = Eigen::VectorXd::Zero(blocks);
-  Eigen::MatrixXd fx = Eigen::MatrixXd::Zero(blocks, k);
-  for (Eigen::Index b = 0; b < blocks; ++b) {
-    for (std::size_t s = 0; s < per; ++s) {
-      const Eigen::Index i = kept[static_cast<std::size_t>(b) * per + s];
-      ft[b] += t[i];
-      fx.row(b) += x.row(i);
-    }
-  }
-  ft /= static_cast<double>(per);
-  fx /= static_cast<double>(per);
-  const Eigen::VectorXd spread = settled_block_spread(x, kept, per);
-  Eigen::VectorXd limit(k);
-  bool moves = false;
-  for (Eigen::Index a = 0; a < k; ++a) {
-    limit[a] = options.max_fit_rms_ratio *
-               (spread[a] > 0.0 ? spread[a] : white[a] / std::sqrt(static_cast<double>(per)));
-    const double rms = std::sqrt((fx.col(a).array() - fx.col(a).mean()).square().mean());
-    moves = moves || !(rms <= limit[a]);
-  }
-  if (!moves) return false;
+  const Eigen::VectorXd limit = residual_limits(t, x, kept, per, white, options.max_fit_rms_ratio);
+  if (!moves(fx, limit)) return false;
   const Result<CreepFit> f = fit_creep(ft, fx);
   if (!f) return false;
   Eigen::MatrixXd res = fx;
   for (Eigen::Index b = 0; b < blocks; ++b) {
     res.row(b) -= (f->offset + std::exp(-f->rate * (ft[b] - ft[0])) * f->amplitude).transpose();
   }
-  std::vector<Eigen::Index> rows(static_cast<std::size_t>(blocks));
-  for (Eigen::Index b = 0; b < blocks; ++b) rows[static_cast<std::size_t>(b)] = b;
-  Eigen::VectorXd widen = Eigen::VectorXd::Ones(k);
-  for (Eigen::Index a = 0; a < k; ++a) {
-    const double sd = f->residual_rms[a], n = static_cast<double>(blocks);
-    if (sd > 0.0) widen[a] = std::max(1.0, batch_sigma(res, rows, a, sd) * std::sqrt(n) / sd);
-  }
+  Eigen::VectorXd widen(k);
+  for (Eigen::Index a = 0; a < k; ++a) widen[a] = widening(res, a, f->residual_rms[a]);
   const double w2 = widen.maxCoeff() * widen.maxCoeff();
   if (!(f->f_statistic > creep_f_threshold(static_cast<int>(k)) * w2) ||
       !(f->residual_rms.array() <= limit.array()).all()) {
@@ -676,42 +690,19 @@ Result<std::vector<RecordedPose>> segment_recording(
         const double rate = span_t > 0.0 ? static_cast<double>(iw - j0) / span_t : 0.0;
         const auto per =
             static_cast<std::size_t>(std::max(1.0, std::floor(rate / options.fit_rate_hz)));
-        const std::size_t blocks = keep.size() / per;
-        if (blocks < 10) continue;
-        Eigen::VectorXd ft = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(blocks));
-        Eigen::MatrixXd fx = Eigen::MatrixXd::Zero(ft.size(), k);
-        for (std::size_t b = 0; b < blocks; ++b) {
-          const auto r = static_cast<Eigen::Index>(b);
-          for (std::size_t s = b * per; s < (b + 1) * per; ++s) {
-            ft[r] += t[keep[s]];
-            fx.row(r) += x.row(keep[s]);
-          }
-        }
-        ft /= static_cast<double>(per);
-        fx /= static_cast<double>(per);
-        // The residual a fit may leave per axis: the spread of the settled
-        // half's block means, which holds what the model does not (a hand's
-        // tremor; quantised readings, whose differences show the step), or
-        // the white noise where the pose is too short to tell.
+        const Blocks fb = block_means(t, x, keep, 0, per);
+        const Eigen::VectorXd& ft = fb.t;
+        const Eigen::MatrixXd& fx = fb.x;
+        if (ft.size() < 10) continue;
         TransientFitOptions fit_options = options.fit;
-        std::vector<double>& limit = fit_options.max_residual_rms;
-        const Eigen::VectorXd spread = settled_block_spread(x, kept, per);
-        for (Eigen::Index a = 0; a < k; ++a) {
-          const double level =
-              spread[a] > 0.0 ? spread[a] : white[a] / std::sqrt(static_cast<double>(per));
-          limit.push_back(options.max_fit_rms_ratio * level);
-        }
-        const std::vector<double> limits = limit;
+        const Eigen::VectorXd lim =
+            residual_limits(t, x, kept, per, white, options.max_fit_rms_ratio);
+        const std::vector<double> limits(lim.data(), lim.data() + lim.size());
         // (A limit of 0 would refuse every fit: no limit where the noise is 0.)
-        if (!(*std::min_element(limit.begin(), limit.end()) > 0.0)) limit.clear();
-        // A window that moves no more than the settled half shows no swing:
-        // nothing to fit there (a longer look-back may show one).
-        bool moves = false;
-        for (Eigen::Index a = 0; a < k; ++a) {
-          const double rms = std::sqrt((fx.col(a).array() - fx.col(a).mean()).square().mean());
-          moves = moves || !(rms <= limits[static_cast<std::size_t>(a)]);
-        }
-        if (!moves) continue;
+        if (lim.minCoeff() > 0.0) fit_options.max_residual_rms = limits;
+        // A window that moves no more than the settled half shows no swing
+        // (a longer look-back may show one).
+        if (!moves(fx, lim)) continue;
         const Result<TransientFit> f = fit_transient(ft, fx, fit_options);
         // A short window may hold too little of the swing to show it, and a
         // longer one is tried; after a fit, a failure means the window has
@@ -765,7 +756,7 @@ Result<std::vector<RecordedPose>> segment_recording(
           const double per_sample =
               settled.per_sample > 0.0 ? settled.per_sample : stat[a] * std::sqrt(m);
           const double s =
-              f->axes[static_cast<std::size_t>(a)].offset_sigma * block_widen(x, kept, per, a);
+              f->axes[static_cast<std::size_t>(a)].offset_sigma * block_widen(t, x, kept, per, a);
           pose.mean[a] = o;
           pose.mean_sigma[a] = s;
           // With the settled rest: inverse-variance weighted (its σ from the
