@@ -374,6 +374,9 @@ void write_truth(const testbed::Recording& rec, const fs::path& path) {
       while (j < pose.last && rec.glitch[j + 1] != 0) ++j;
       std::fprintf(out, " %.2f(%zu)", rec.t[static_cast<Eigen::Index>(i)], j - i + 1);
     }
+    const Eigen::VectorXd truth = testbed::static_reading(rec, p);
+    std::fprintf(out, "; true mean");
+    for (Eigen::Index a = 0; a < truth.size(); ++a) std::fprintf(out, " %.9g", truth[a]);
     std::fprintf(out, "; oracle mean");
     for (Eigen::Index a = 0; a < m.mean.size(); ++a)
       std::fprintf(out, " %.9g+-%.3g", m.mean[a], m.sigma[a]);

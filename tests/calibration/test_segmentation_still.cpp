@@ -3,6 +3,8 @@
 // the σ of a pose mean against the truth.
 #include <gtest/gtest.h>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
@@ -229,6 +231,55 @@ TEST(SegmentationStill, SigmaOfAMeanCountsRepeatedRows) {
 
 TEST(SegmentationStill, SigmaOfAMeanCountsCorrelatedNoise) {
   check_honest(1, 0.5, std::sqrt(3.0));
+}
+
+// A hand's tremor is a rotation (2 mrad per component at 8-12 Hz, with
+// 0.5 mg of white noise): it moves the axes several times more than the
+// noise, together, and leaves the norm alone. Along gravity, what the norm
+// fit sees, the mean's covariance gives an honest σ; its diagonal alone
+// overstates it by half.
+TEST(SegmentationStill, CovarianceOfAMeanSeesThatATremorLeavesTheNormAlone) {
+  constexpr double kNoise = 0.0005, kTremor = 0.002;
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  const int runs = test::repetitions(200, 20);
+  double z2 = 0.0, zdiag2 = 0.0;
+  for (int run = 0; run < runs; ++run) {
+    const double th = kPi * u(rng), ph = 2 * kPi * u(rng);
+    const Eigen::Vector3d g(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+    Eigen::Vector3d hz, phase;
+    for (int j = 0; j < 3; ++j) {
+      hz[j] = 8.0 + 4.0 * u(rng);
+      phase[j] = 2 * kPi * u(rng);
+    }
+    const Eigen::Index n = 400;
+    const Eigen::VectorXd t =
+        Eigen::VectorXd::LinSpaced(n, 0.0, static_cast<double>(n - 1) / kRate);
+    Eigen::MatrixXd x(n, 3);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Vector3d w;
+      for (int j = 0; j < 3; ++j) w[j] = kTremor * std::sin(2 * kPi * hz[j] * t[i] + phase[j]);
+      const Eigen::Vector3d r = Eigen::AngleAxisd(w.norm(), w.normalized()) * g;
+      for (int a = 0; a < 3; ++a) x(i, a) = r[a] + kNoise * nd(rng);
+    }
+    const auto got = segment_recording(t, x);
+    ASSERT_TRUE(got.ok());
+    ASSERT_EQ(got->size(), 1u);
+    const RecordedPose& q = (*got)[0];
+    ASSERT_EQ(q.mean_cov.rows(), 3);
+    EXPECT_TRUE(q.mean_cov.isApprox(q.mean_cov.transpose()));
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(q.mean_cov).eigenvalues().minCoeff(),
+              0.0);
+    const double e = g.dot(q.mean - g);
+    z2 += e * e / g.dot(q.mean_cov * g);
+    zdiag2 += e * e / g.cwiseProduct(q.mean_sigma).squaredNorm();
+  }
+  const double rms = std::sqrt(z2 / runs), rms_diag = std::sqrt(zdiag2 / runs);
+  std::printf("tremor: RMS z along gravity %.3f (diagonal alone %.3f)\n", rms, rms_diag);
+  EXPECT_GT(rms, 0.75 / test::widened(1.0, 200, runs));
+  EXPECT_LT(rms, test::widened(1.3, 200, runs));
+  EXPECT_LT(rms_diag, 0.7);
 }
 
 // k·r + c for random k and per-axis c gives the same poses, with means

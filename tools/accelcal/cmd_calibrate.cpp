@@ -380,7 +380,8 @@ Outcome calibrate_2axis_ellipse(const std::vector<PoseEstimate>& poses, const Ca
 // Fixture-free: only |C·(r − b)| = g is known of each pose (docs/calibration.md).
 Outcome calibrate_gravity_norm(const std::vector<PoseEstimate>& poses, const CalibrateOptions& o) {
   std::vector<calibration::PoseObservation> obs;
-  for (const PoseEstimate& p : poses) obs.push_back({p.mean, p.mean_sigma, p.samples, p.temp_c});
+  for (const PoseEstimate& p : poses)
+    obs.push_back({p.mean, p.mean_sigma, p.samples, p.temp_c, p.mean_cov});
   calibration::GravityNormOptions options;
   options.gravity = o.gravity;
   options.target = target_of(o);
@@ -627,6 +628,11 @@ int run_calibrate(const CalibrateOptions& o) {
         {"mean", {p.mean.x(), p.mean.y(), p.mean.z()}},
         {"mean_sigma", {p.mean_sigma.x(), p.mean_sigma.y(), p.mean_sigma.z()}},
         {"noise", {p.noise.x(), p.noise.y(), p.noise.z()}}};
+    if (!p.mean_cov.isZero(0.0)) {
+      j["mean_cov"] = nlohmann::ordered_json::array();
+      for (int r = 0; r < 3; ++r)
+        j["mean_cov"].push_back({p.mean_cov(r, 0), p.mean_cov(r, 1), p.mean_cov(r, 2)});
+    }
     if (std::isfinite(p.temp_c)) j["temp_c"] = p.temp_c;
     j["used"] = std::find(out.dropped.begin(), out.dropped.end(), i) == out.dropped.end();
     pose_list.push_back(j);

@@ -214,6 +214,7 @@ std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::
       p.mean = to_slots(rec, r.mean);
       p.noise = to_slots(rec, r.noise);
       p.mean_sigma = to_slots(rec, r.mean_sigma);
+      if (rec.axes() == 3 && r.mean_cov.rows() == 3) p.mean_cov = r.mean_cov;
       if (rec.has(io::Column::kTempC)) {
         double sum = 0.0;
         std::size_t count = 0;

@@ -23,6 +23,8 @@ struct PoseEstimate {
   Eigen::Vector3d mean_sigma = Eigen::Vector3d::Zero();  ///< 1σ of mean
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();        ///< per axis (unused axes 0)
   Eigen::Vector3d noise = Eigen::Vector3d::Zero();       ///< per-axis standard deviation
+  /// 3-axis: the mean's covariance between the axes (zero otherwise).
+  Eigen::Matrix3d mean_cov = Eigen::Matrix3d::Zero();
   /// The fixture's known value, when the recording has it: angle_deg (1-axis),
   /// phi_deg (2-axis) in known.x(), or ref_x/y/z.
   bool has_known = false;

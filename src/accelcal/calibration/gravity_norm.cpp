@@ -98,14 +98,16 @@ double pose_error(const Params& p, const Eigen::Vector3d& r) {
 }
 
 // The pose's σ along the residual: the gradient of ‖C(r − b)‖ with respect to
-// r is Cᵀn (n the calibrated direction), and the axes' noises are independent.
+// r is Cᵀn (n the calibrated direction); with the mean's covariance where
+// known, else the axes' noises independent.
 double radial_sigma(const Params& p, const PoseObservation& o, double floor) {
   const Eigen::Matrix3d c = p.C();
   const Eigen::Vector3d v = c * (o.mean - p.bias());
   const double vn = v.norm();
   if (!(vn > 0.0)) return std::max(floor, o.mean_sigma.norm());
   const Eigen::Vector3d g = c.transpose() * (v / vn);
-  return std::max(floor, g.cwiseProduct(o.mean_sigma).norm());
+  if (o.mean_cov.isZero(0.0)) return std::max(floor, g.cwiseProduct(o.mean_sigma).norm());
+  return std::max(floor, std::sqrt(std::max(0.0, g.dot(o.mean_cov * g))));
 }
 
 // d(effective c)/d(c), 6×6: the identity unless skews are held (then a held
@@ -666,6 +668,10 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
     if (!o.mean_sigma.allFinite() || (o.mean_sigma.array() < 0.0).any()) {
       return Status(StatusCode::kInvalidArgument, "gravity-norm: negative or non-finite sigma");
     }
+    if (!o.mean_cov.allFinite() || !o.mean_cov.isApprox(o.mean_cov.transpose())) {
+      return Status(StatusCode::kInvalidArgument,
+                    "gravity-norm: non-finite or asymmetric mean covariance");
+    }
   }
   if (poses.empty()) return Status(StatusCode::kRankDeficient, "gravity-norm: no poses");
 
@@ -680,6 +686,7 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
   for (PoseObservation& o : obs) {
     o.mean = frame.to_normalised(o.mean);
     o.mean_sigma /= g;
+    o.mean_cov /= g * g;
   }
   const std::size_t n = obs.size();
   std::vector<Eigen::Vector3d> r(n);

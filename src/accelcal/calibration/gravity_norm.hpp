@@ -53,6 +53,9 @@ struct PoseObservation {
   Eigen::Vector3d mean_sigma = Eigen::Vector3d::Zero();
   std::size_t samples = 0;  ///< samples behind the mean (reported only)
   double temp_c = std::numeric_limits<double>::quiet_NaN();  ///< °C; NaN: unknown
+  /// The mean's covariance, where known: used in place of mean_sigma for
+  /// the σ along gravity. All zero: the axes independent, mean_sigma alone.
+  Eigen::Matrix3d mean_cov = Eigen::Matrix3d::Zero();
 };
 
 /// Gravity-norm has no knobs of its own beyond the robust calibrators' ones.

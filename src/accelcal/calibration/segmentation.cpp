@@ -1,5 +1,7 @@
 #include "accelcal/calibration/segmentation.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -161,12 +163,17 @@ double white_noise(const std::vector<double>& d, double step) {
 // The statistical 1σ of the mean of y's `rows` (in order) on axis a: batch
 // means, so that repeated rows and correlated noise count as what they are,
 // never below the white-noise noise/√n.
+// (Batch means: nb blocks of len rows, from 40 rows on.)
+Eigen::Index batch_count(Eigen::Index n) {
+  return std::clamp<Eigen::Index>(n / 20, 10, 20);
+}
+
 double batch_sigma(const Eigen::MatrixXd& y, const std::vector<Eigen::Index>& rows, Eigen::Index a,
                    double noise) {
   const auto n = static_cast<Eigen::Index>(rows.size());
   const double white = noise / std::sqrt(static_cast<double>(n));
   if (n < 40) return white;
-  const Eigen::Index nb = std::clamp<Eigen::Index>(n / 20, 10, 20), len = n / nb;
+  const Eigen::Index nb = batch_count(n), len = n / nb;
   Eigen::VectorXd m = Eigen::VectorXd::Zero(nb);
   for (Eigen::Index b = 0; b < nb; ++b) {
     for (Eigen::Index i = b * len; i < (b + 1) * len; ++i) {
@@ -179,6 +186,99 @@ double batch_sigma(const Eigen::MatrixXd& y, const std::vector<Eigen::Index>& ro
   const double batch = std::sqrt(var / static_cast<double>(nb) * static_cast<double>(nb * len) /
                                  static_cast<double>(n));
   return std::max(batch, white);
+}
+
+// The correlation between the axes of the rows of m (k×k; the identity
+// where fewer than 3 rows or an axis that does not move cannot tell).
+Eigen::MatrixXd correlation(const Eigen::MatrixXd& m) {
+  const Eigen::Index k = m.cols();
+  Eigen::MatrixXd r = Eigen::MatrixXd::Identity(k, k);
+  if (m.rows() < 3) return r;
+  const Eigen::MatrixXd c = m.rowwise() - m.colwise().mean();
+  const Eigen::MatrixXd cov = c.transpose() * c;
+  for (Eigen::Index i = 0; i < k; ++i) {
+    for (Eigen::Index j = 0; j < i; ++j) {
+      const double d = std::sqrt(cov(i, i) * cov(j, j));
+      r(i, j) = r(j, i) = d > 0.0 ? cov(i, j) / d : 0.0;
+    }
+  }
+  return r;
+}
+
+// The covariance between the axes of the mean of y's `rows` (in order), by
+// batch means over windows as long as batch_sigma's blocks, overlapping: half
+// again the degrees of freedom of disjoint blocks, which the norm fit's
+// weights need (one σ along gravity, not three averaged). Zero below 40 rows.
+Eigen::MatrixXd batch_cov(const Eigen::MatrixXd& y, const std::vector<Eigen::Index>& rows) {
+  const auto n = static_cast<Eigen::Index>(rows.size());
+  if (n < 40) return Eigen::MatrixXd::Zero(y.cols(), y.cols());
+  const Eigen::Index len = n / batch_count(n);
+  Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(n + 1, y.cols());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    sums.row(i + 1) = sums.row(i) + y.row(rows[static_cast<std::size_t>(i)]);
+  }
+  Eigen::MatrixXd w = (sums.bottomRows(n + 1 - len) - sums.topRows(n + 1 - len)) / len;
+  w.rowwise() -= w.colwise().mean();
+  const auto nl = static_cast<double>(len), nn = static_cast<double>(n);
+  return w.transpose() * w / static_cast<double>(w.rows()) * nl / nn * nn / (nn - nl);
+}
+
+// The sample covariance of x's `rows` from index `from` on, over n: a mean's
+// covariance if its n rows were independent (the least it can be).
+Eigen::MatrixXd white_cov(const Eigen::MatrixXd& x, const std::vector<Eigen::Index>& rows,
+                          std::size_t from, double n) {
+  const auto m = static_cast<Eigen::Index>(rows.size() - from);
+  if (m < 2) return Eigen::MatrixXd::Zero(x.cols(), x.cols());
+  Eigen::MatrixXd y(m, x.cols());
+  for (Eigen::Index i = 0; i < m; ++i) y.row(i) = x.row(rows[from + static_cast<std::size_t>(i)]);
+  y.rowwise() -= y.colwise().mean();
+  return y.transpose() * y / (static_cast<double>(m - 1) * n);
+}
+
+// What a swing fit leaves of the blocks it was fitted to (its model at ft).
+Eigen::MatrixXd fit_residuals(const TransientFit& f, const Eigen::VectorXd& ft,
+                              const Eigen::MatrixXd& fx) {
+  Eigen::MatrixXd res = fx;
+  for (Eigen::Index a = 0; a < fx.cols(); ++a) {
+    const TransientParams<double> p = f.params(static_cast<std::size_t>(a));
+    for (Eigen::Index b = 0; b < ft.size(); ++b) res(b, a) -= transient_reading(p, ft[b] - f.t0);
+  }
+  return res;
+}
+
+// The covariance of a 3-axis pose's mean (1 and 2 axes: mean_sigma alone)
+// from c, what the estimate gives, in no direction below `white` (whose
+// estimate has the rows' degrees of freedom, not the blocks'), and on the
+// diagonal at least the floors (rounding is independent between the axes).
+// A hand's tremor is a rotation: it moves the axes together and leaves the
+// norm alone, which only the off-diagonal terms tell the norm fit
+// (docs/calibration.md, "Poses").
+void set_mean_cov(RecordedPose& pose, Eigen::MatrixXd c, const Eigen::MatrixXd& white,
+                  const Eigen::VectorXd& floors) {
+  if (c.rows() != 3) {
+    pose.mean_cov = pose.mean_sigma.cwiseProduct(pose.mean_sigma).asDiagonal();
+    return;
+  }
+  // The larger of c and white in every direction: in white's frame, the
+  // eigenvalues of c at least 1.
+  Eigen::MatrixXd w = white;
+  w.diagonal().array() += 1e-12 * (c.trace() + w.trace()) + 1e-300;
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(c, w);
+  if (es.info() == Eigen::Success) {
+    const Eigen::MatrixXd v = w * es.eigenvectors();
+    c = v * es.eigenvalues().cwiseMax(1.0).asDiagonal() * v.transpose();
+    c = 0.5 * (c + c.transpose());
+  } else {
+    c = pose.mean_sigma.cwiseProduct(pose.mean_sigma).asDiagonal();
+  }
+  c.diagonal() = c.diagonal().cwiseMax(floors.cwiseProduct(floors));
+  pose.mean_cov = c;
+}
+
+// sigma at the correlation r: what a fit's σ per axis and the correlation of
+// its residuals give.
+Eigen::MatrixXd at_correlation(const Eigen::VectorXd& sigma, const Eigen::MatrixXd& r) {
+  return sigma.asDiagonal() * r * sigma.asDiagonal();
 }
 
 // The per-sample σ of axis a where a settling swing has died out (the pose's
@@ -382,7 +482,10 @@ bool creep_mean(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
     return false;
   }
   pose.mean = f->offset;
-  pose.mean_sigma = f->offset_sigma.cwiseProduct(widen).cwiseMax(floors);
+  const Eigen::VectorXd before_floor = f->offset_sigma.cwiseProduct(widen);
+  pose.mean_sigma = before_floor.cwiseMax(floors);
+  set_mean_cov(pose, at_correlation(before_floor, correlation(res)),
+               white_cov(x, kept, kept.size() / 2, static_cast<double>(kept.size())), floors);
   return true;
 }
 
@@ -646,6 +749,7 @@ Result<std::vector<RecordedPose>> segment_recording(
       floors[a] = sigma_floor(pose.noise[a], step[a]);
     }
     pose.mean_sigma = stat.cwiseMax(floors);
+    set_mean_cov(pose, batch_cov(x, kept), white_cov(x, kept, 0, m), floors);
 
     // A settling swing before the pose: fit it with the pose over a growing
     // look-back, and keep the longest fit that still explains the data to
@@ -746,6 +850,7 @@ Result<std::vector<RecordedPose>> segment_recording(
           if (bias > 2.0 * sigma) break;
           radial_bias = bias;
         }
+        Eigen::VectorXd before_floor(k);
         for (Eigen::Index a = 0; a < k; ++a) {
           const double o = f->axes[static_cast<std::size_t>(a)].offset +
                            (gnorm > 0.0 ? radial_bias * gvec[a] / gnorm : 0.0);
@@ -766,8 +871,11 @@ Result<std::vector<RecordedPose>> segment_recording(
             pose.mean[a] = (wf * o + wr * rest_sum[a] / rest_n) / (wf + wr);
             pose.mean_sigma[a] = 1.0 / std::sqrt(wf + wr);
           }
+          before_floor[a] = pose.mean_sigma[a];
           pose.mean_sigma[a] = std::max(pose.mean_sigma[a], floors[a]);
         }
+        set_mean_cov(pose, at_correlation(before_floor, correlation(fit_residuals(*f, ft, fx))),
+                     white_cov(x, kept, kept.size() / 2, m), floors);
         pose.transient_fitted = true;
         pose.settle_begin = t[j0];
       }
@@ -780,6 +888,7 @@ Result<std::vector<RecordedPose>> segment_recording(
     pose.mean = rs.centre + rs.scale * pose.mean;
     pose.noise *= rs.scale;
     pose.mean_sigma *= rs.scale;
+    pose.mean_cov *= rs.scale * rs.scale;
     poses.push_back(std::move(pose));
   }
   return poses;

@@ -94,6 +94,12 @@ struct RecordedPose {
   /// noise count as what they are), never below noise/√samples, nor below
   /// step/√12 when the noise is under half a step, nor 1e-6 of the scale.
   Eigen::VectorXd mean_sigma;
+  /// The covariance of mean (axes × axes). 1 and 2 axes: mean_sigma² on the
+  /// diagonal. 3 axes: what batch means or a fit's residuals show between
+  /// the axes (a hand's tremor moves them together), in no direction below
+  /// the samples' covariance over their count; its diagonal may be below
+  /// mean_sigma², whose per-axis guard takes a tremor for noise.
+  Eigen::MatrixXd mean_cov;
   /// True when `mean` comes from a transient fit that began at settle_begin.
   bool transient_fitted = false;
   double settle_begin = 0.0;
