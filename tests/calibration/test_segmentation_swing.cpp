@@ -1,10 +1,12 @@
 // Segmentation against the virtual accelerometer's physical swing.
 #include <gtest/gtest.h>
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <random>
 #include <vector>
 
 #include "../support/effort.hpp"
@@ -62,6 +64,49 @@ TEST(Segmentation, RotationSwingDoesNotBiasTheRadius) {
   // term gives about -0.36.
   EXPECT_LT(std::abs(zsum / poses), test::widened(0.25, 120, poses));
   EXPECT_LT(std::sqrt(z2 / poses), 1.4);
+}
+
+// A swing that dies within its first cycle (σ 4/s, ω 6 rad/s, 3.4°, from
+// the first sample of a 2 s pose, written here from the geometry: a rotation
+// of gravity about a horizontal axis): its pull towards the centre is not a
+// sine's average square over the window. Along gravity the means must be
+// unbiased within their σ.
+TEST(Segmentation, ASwingDyingWithinACycleDoesNotBiasTheRadius) {
+  constexpr double kPi = 3.14159265358979323846, kRate = 100.0;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  const int runs = test::repetitions(200, 20);
+  double zsum = 0.0, z2 = 0.0;
+  int fitted = 0;
+  for (int run = 0; run < runs; ++run) {
+    const double th = kPi * u(rng), ph = 2 * kPi * u(rng);
+    const Eigen::Vector3d g(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+    const Eigen::Vector3d axis = g.unitOrthogonal();
+    const double phase = 2 * kPi * u(rng);
+    const Eigen::Index n = 200;
+    Eigen::VectorXd t(n);
+    Eigen::MatrixXd x(n, 3);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      t[i] = static_cast<double>(i) / kRate;
+      const double angle = 0.06 * std::exp(-4.0 * t[i]) * std::sin(6.0 * t[i] + phase);
+      const Eigen::Vector3d r = Eigen::AngleAxisd(angle, axis) * g;
+      for (int a = 0; a < 3; ++a) x(i, a) = r[a] + 0.001 * nd(rng);
+    }
+    const auto got = segment_recording(t, x);
+    ASSERT_TRUE(got.ok());
+    ASSERT_EQ(got->size(), 1u);
+    const RecordedPose& p = (*got)[0];
+    fitted += p.transient_fitted ? 1 : 0;
+    const double z = g.dot(p.mean - g) / std::sqrt(g.dot(p.mean_cov * g));
+    zsum += z;
+    z2 += z * z;
+  }
+  std::printf("dying swing: %d of %d fitted, mean z along gravity %+.3f, RMS %.3f\n", fitted, runs,
+              zsum / runs, std::sqrt(z2 / runs));
+  EXPECT_GT(fitted, runs / 2);
+  EXPECT_LT(std::abs(zsum / runs), test::widened(0.2, 200, runs));
+  EXPECT_LT(std::sqrt(z2 / runs), 1.3);
 }
 
 // The glitch counter counts glitches, not the pose's own settling swing:

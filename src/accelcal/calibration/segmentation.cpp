@@ -1,6 +1,7 @@
 #include "accelcal/calibration/segmentation.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 
 #include <algorithm>
 #include <cmath>
@@ -244,6 +245,29 @@ Eigen::MatrixXd fit_residuals(const TransientFit& f, const Eigen::VectorXd& ft,
     for (Eigen::Index b = 0; b < ft.size(); ++b) res(b, a) -= transient_reading(p, ft[b] - f.t0);
   }
   return res;
+}
+
+// How far a swing's rotation pulls a fit's offset towards the zero-g
+// reading: |s(τ)|²/2|g| at each block (s the fitted swing over all axes),
+// projected onto the offset as the fit does, by least squares on the fit's
+// own columns (1, e^(−στ)·sin ωτ, e^(−στ)·cos ωτ). Exact where the mean
+// over the window (|g|·θ₀²/4 for a sine's average square) is not: a window
+// shorter than a cycle, a swing that dies within one (docs/calibration.md).
+double swing_pull(const TransientFit& f, const Eigen::VectorXd& ft, double gnorm) {
+  const Eigen::Index n = ft.size();
+  Eigen::MatrixXd design(n, 3);
+  Eigen::VectorXd pull = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index b = 0; b < n; ++b) {
+    const double tau = ft[b] - f.t0, e = std::exp(-f.damping * tau);
+    design.row(b) << 1.0, e * std::sin(f.omega * tau), e * std::cos(f.omega * tau);
+    for (std::size_t a = 0; a < f.axes.size(); ++a) {
+      const TransientParams<double> p = f.params(a);
+      const double s = transient_swing(p.amplitude, p.damping, p.omega, p.phase, tau);
+      pull[b] += s * s;
+    }
+  }
+  pull /= 2.0 * gnorm;
+  return design.colPivHouseholderQr().solve(pull)[0];
 }
 
 // The covariance of a 3-axis pose's mean (1 and 2 axes: mean_sigma alone)
@@ -824,27 +848,17 @@ Result<std::vector<RecordedPose>> segment_recording(
         }
         // The model is linear in the swing angle θ, but a real swing is a
         // rotation: it also pulls the reading towards the centre of the
-        // sphere by |g|·θ²/2, which averages to |g|·θ₀²/4·(1 − e^(−2σT))/(2σT)
-        // over a window of length T starting at angle θ₀. θ₀ is the swing's
-        // whole tilt, |A|/|g| over all axes (each axis sees only a component
-        // of it; the largest alone underestimated the pull up to threefold).
-        // It is added back along gravity (left in, it averaged -0.15σ over
-        // all poses and shrank the scales); where it exceeds twice the
-        // offset's σ, the approximation is trusted no further and the
-        // look-back is too long (a quarter of σ, as before, threw away fits
-        // that beat the plain mean: bench_extraction, docs/performance.md). One axis
-        // shows neither |g| nor the swing's whole tilt (|A|/|reading| is
-        // θ₀·tan α): no correction there (docs/calibration.md, Limits).
+        // sphere by |g|·θ²/2 (swing_pull; θ the whole tilt, over all axes).
+        // It is added back along gravity (left in, it shrank the scales);
+        // where it exceeds twice the offset's σ, the second-order model is
+        // trusted no further and the look-back is too long. One axis shows
+        // neither |g| nor the whole tilt: no correction there
+        // (docs/calibration.md, Limits).
         const Eigen::VectorXd gvec = pose.mean - origin;
         const double gnorm = k >= 2 ? gvec.norm() : 0.0;
         double radial_bias = 0.0;
-        if (gnorm > 0.0 && f->damping > 0.0) {
-          double a2 = 0.0;
-          for (const auto& ax : f->axes) a2 += ax.amplitude * ax.amplitude;
-          const double theta0 = std::sqrt(a2) / gnorm;
-          const double span = ft[ft.size() - 1] - ft[0];
-          const double decay = 2.0 * f->damping * span;
-          const double bias = gnorm * theta0 * theta0 / 4.0 * (1.0 - std::exp(-decay)) / decay;
+        if (gnorm > 0.0) {
+          const double bias = swing_pull(*f, ft, gnorm);
           double sigma = std::numeric_limits<double>::infinity();
           for (const auto& ax : f->axes) sigma = std::min(sigma, ax.offset_sigma);
           if (bias > 2.0 * sigma) break;
