@@ -234,17 +234,19 @@ TEST(SegmentationStill, SigmaOfAMeanCountsCorrelatedNoise) {
 }
 
 // A hand's tremor is a rotation (2 mrad per component at 8-12 Hz, with
-// 0.5 mg of white noise): it moves the axes several times more than the
+// 0.5 mg of white noise, 16 s): it moves the axes several times more than the
 // noise, together, and leaves the norm alone. Along gravity, what the norm
 // fit sees, the mean's covariance gives an honest σ; its diagonal alone
-// overstates it by half.
+// overstates it by half. The tremor's tilt pulls the mean towards the
+// centre by |g|·θ²/2 on average (about −0.11σ here over 16 s), which the
+// segmentation adds back (mean z +0.04; its standard error is 0.07).
 TEST(SegmentationStill, CovarianceOfAMeanSeesThatATremorLeavesTheNormAlone) {
   constexpr double kNoise = 0.0005, kTremor = 0.002;
   std::mt19937_64 rng(77);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::normal_distribution<double> nd(0.0, 1.0);
   const int runs = test::repetitions(200, 20);
-  double z2 = 0.0, zdiag2 = 0.0;
+  double z2 = 0.0, zdiag2 = 0.0, zsum = 0.0;
   for (int run = 0; run < runs; ++run) {
     const double th = kPi * u(rng), ph = 2 * kPi * u(rng);
     const Eigen::Vector3d g(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
@@ -253,7 +255,7 @@ TEST(SegmentationStill, CovarianceOfAMeanSeesThatATremorLeavesTheNormAlone) {
       hz[j] = 8.0 + 4.0 * u(rng);
       phase[j] = 2 * kPi * u(rng);
     }
-    const Eigen::Index n = 400;
+    const Eigen::Index n = 1600;
     const Eigen::VectorXd t =
         Eigen::VectorXd::LinSpaced(n, 0.0, static_cast<double>(n - 1) / kRate);
     Eigen::MatrixXd x(n, 3);
@@ -272,14 +274,17 @@ TEST(SegmentationStill, CovarianceOfAMeanSeesThatATremorLeavesTheNormAlone) {
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(q.mean_cov).eigenvalues().minCoeff(),
               0.0);
     const double e = g.dot(q.mean - g);
+    zsum += e / std::sqrt(g.dot(q.mean_cov * g));
     z2 += e * e / g.dot(q.mean_cov * g);
     zdiag2 += e * e / g.cwiseProduct(q.mean_sigma).squaredNorm();
   }
   const double rms = std::sqrt(z2 / runs), rms_diag = std::sqrt(zdiag2 / runs);
-  std::printf("tremor: RMS z along gravity %.3f (diagonal alone %.3f)\n", rms, rms_diag);
+  std::printf("tremor: RMS z along gravity %.3f (diagonal alone %.3f), mean %+.3f\n", rms, rms_diag,
+              zsum / runs);
   EXPECT_GT(rms, 0.75 / test::widened(1.0, 200, runs));
   EXPECT_LT(rms, test::widened(1.3, 200, runs));
   EXPECT_LT(rms_diag, 0.7);
+  EXPECT_LT(std::abs(zsum / runs), test::widened(0.09, 200, runs));
 }
 
 // k·r + c for random k and per-axis c gives the same poses, with means

@@ -270,6 +270,24 @@ double swing_pull(const TransientFit& f, const Eigen::VectorXd& ft, double gnorm
   return design.colPivHouseholderQr().solve(pull)[0];
 }
 
+// What a tilt jitter within a still pose (a hand's tremor, a swing's tail)
+// takes off its mean along gravity, as the vector to add back: a tilt θ
+// pulls the reading towards the zero-g reading by |g|·θ²/2, on average the
+// variance across gravity beyond the noise over 2|g|. The noise is the
+// variance along gravity, where a tilt does not reach to first order, on
+// each of the two directions across it (docs/calibration.md, "Poses").
+Eigen::VectorXd rotation_pull(const Eigen::MatrixXd& x, const std::vector<Eigen::Index>& rows,
+                              const Eigen::VectorXd& gvec) {
+  const double gnorm = gvec.norm();
+  Eigen::VectorXd pull = Eigen::VectorXd::Zero(gvec.size());
+  if (!(gnorm > 0.0) || rows.size() < 10) return pull;
+  const Eigen::MatrixXd s = white_cov(x, rows, 0, 1.0);
+  const Eigen::VectorXd u = gvec / gnorm;
+  const double excess = s.trace() - 3.0 * u.dot(s * u);
+  if (excess > 0.0) pull = u * (excess / (2.0 * gnorm));
+  return pull;
+}
+
 // The covariance of a 3-axis pose's mean (1 and 2 axes: mean_sigma alone)
 // from c, what the estimate gives, in no direction below `white` (whose
 // estimate has the rows' degrees of freedom, not the blocks'), and on the
@@ -774,6 +792,7 @@ Result<std::vector<RecordedPose>> segment_recording(
     }
     pose.mean_sigma = stat.cwiseMax(floors);
     set_mean_cov(pose, batch_cov(x, kept), white_cov(x, kept, 0, m), floors);
+    if (k == 3) pose.mean += rotation_pull(x, kept, pose.mean - origin);
 
     // A settling swing before the pose: fit it with the pose over a growing
     // look-back, and keep the longest fit that still explains the data to
