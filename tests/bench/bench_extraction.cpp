@@ -356,6 +356,17 @@ std::string shell_quote(const std::string& s) {
 void write_truth(const testbed::Recording& rec, const fs::path& path) {
   std::FILE* out = std::fopen(path.string().c_str(), "w");
   if (out == nullptr) return;
+  const testbed::SensorTruth& st = rec.sensor;
+  if (rec.axes == 1) std::fprintf(out, "sensor a %.9g b %.9g\n", st.a, st.b);
+  if (rec.axes == 2) {
+    std::fprintf(out, "sensor a_x %.9g b_x %.9g alpha %.9g a_z %.9g b_z %.9g beta %.9g (rad)\n",
+                 st.a_x, st.b_x, st.alpha, st.a_z, st.b_z, st.beta);
+  }
+  if (rec.axes == 3) {
+    std::fprintf(out, "sensor b %.9g %.9g %.9g M", st.b3[0], st.b3[1], st.b3[2]);
+    for (Eigen::Index i = 0; i < 9; ++i) std::fprintf(out, " %.9g", st.M(i / 3, i % 3));
+    std::fprintf(out, "\n");
+  }
   for (const testbed::TimeGap& g : rec.gaps)
     std::fprintf(out, "gap %.3f..%.3f s (sensor clock)\n", g.start_s, g.end_s);
   for (std::size_t p = 0; p < rec.poses.size(); ++p) {
