@@ -10,7 +10,8 @@
 // median session is not under 45 s, when a session misses the target, or
 // when the σ are not honest (RMS error/σ outside [0.7, 1.3]).
 //
-//   bench_guide [--sessions=N] [--min-still=S]   (defaults: 100, the session's 0.3 s)
+//   bench_guide [--sessions=N] [--min-still=S] [--min-poses=N]
+//   (defaults: 100, the session's 0.3 s and 12 poses)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,9 +25,11 @@
 int main(int argc, char** argv) {
   int sessions = 100;
   double min_still = 0.0;  // 0: the session's default
+  int min_poses = 0;       // 0: the session's default
   for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--sessions=", 11) == 0) sessions = std::atoi(argv[i] + 11);
     if (std::strncmp(argv[i], "--min-still=", 12) == 0) min_still = std::atof(argv[i] + 12);
+    if (std::strncmp(argv[i], "--min-poses=", 12) == 0) min_poses = std::atoi(argv[i] + 12);
   }
   using accelcal::calibration::GuidedSession;
   using accelcal::calibration::SessionEvent;
@@ -38,6 +41,7 @@ int main(int argc, char** argv) {
   for (int s = 0; s < sessions; ++s) {
     accelcal::calibration::GuidedSessionOptions options;
     if (min_still > 0.0) options.min_still_s = min_still;
+    if (min_poses > 0) options.min_poses = min_poses;
     GuidedSession session(options);
     auto hand = accelcal::test_support::guided_hand(static_cast<std::uint64_t>(1000 + s));
     const auto run = accelcal::test_support::run_guided(session, hand);
