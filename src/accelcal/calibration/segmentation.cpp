@@ -792,7 +792,18 @@ Result<std::vector<RecordedPose>> segment_recording(
     }
     pose.mean_sigma = stat.cwiseMax(floors);
     set_mean_cov(pose, batch_cov(x, kept), white_cov(x, kept, 0, m), floors);
-    if (k == 3) pose.mean += rotation_pull(x, kept, pose.mean - origin);
+    if (k == 3) {
+      // (Within the samples' range: a pull beyond it is no tremor's.)
+      pose.mean += rotation_pull(x, kept, pose.mean - origin);
+      for (Eigen::Index a = 0; a < k; ++a) {
+        double lo = x(kept.front(), a), hi = lo;
+        for (Eigen::Index i : kept) {
+          lo = std::min(lo, x(i, a));
+          hi = std::max(hi, x(i, a));
+        }
+        pose.mean[a] = std::clamp(pose.mean[a], lo, hi);
+      }
+    }
 
     // A settling swing before the pose: fit it with the pose over a growing
     // look-back, and keep the longest fit that still explains the data to
