@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../support/effort.hpp"
+#include "../support/random_sensor.hpp"
 #include "accelcal/calibration/segmentation.hpp"
 
 namespace accelcal::calibration {
@@ -42,8 +43,7 @@ Session make_session(int poses, unsigned seed, double noise, double lsb, int ram
   std::vector<Eigen::Vector3d> x;
   Session s;
   for (int p = 0; p < poses; ++p) {
-    const double th = kPi * u(rng), ph = 2 * kPi * u(rng);
-    const Eigen::Vector3d g(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+    const Eigen::Vector3d g = test::random_direction(rng, u);
     if (p > 0) {
       const Eigen::Vector3d from = s.poses.back().g;
       const int rows = ramp_rows >= 0 ? ramp_rows : static_cast<int>(kRate * (1.0 + u(rng)));
@@ -248,8 +248,7 @@ TEST(SegmentationStill, CovarianceOfAMeanSeesThatATremorLeavesTheNormAlone) {
   const int runs = test::repetitions(200, 20);
   double z2 = 0.0, zdiag2 = 0.0, zsum = 0.0;
   for (int run = 0; run < runs; ++run) {
-    const double th = kPi * u(rng), ph = 2 * kPi * u(rng);
-    const Eigen::Vector3d g(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+    const Eigen::Vector3d g = test::random_direction(rng, u);
     Eigen::Vector3d hz, phase;
     for (int j = 0; j < 3; ++j) {
       hz[j] = 8.0 + 4.0 * u(rng);

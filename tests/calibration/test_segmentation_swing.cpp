@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../support/effort.hpp"
+#include "../support/random_sensor.hpp"
 #include "accelcal/calibration/segmentation.hpp"
 #include "accelcal/simulation/virtual_accelerometer.hpp"
 
@@ -80,8 +81,7 @@ TEST(Segmentation, ASwingDyingWithinACycleDoesNotBiasTheRadius) {
   double zsum = 0.0, z2 = 0.0;
   int fitted = 0;
   for (int run = 0; run < runs; ++run) {
-    const double th = kPi * u(rng), ph = 2 * kPi * u(rng);
-    const Eigen::Vector3d g(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+    const Eigen::Vector3d g = test::random_direction(rng, u);
     const Eigen::Vector3d axis = g.unitOrthogonal();
     const double phase = 2 * kPi * u(rng);
     const Eigen::Index n = 200;
