@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Installation: headers, libraries, the tool, a CMake package
 # (find_package(accelcal CONFIG)) with a version file, and a pkg-config file.
 include(CMakePackageConfigHelpers)

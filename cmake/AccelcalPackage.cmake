@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Debian packages with CPack: `cpack --config build/<preset>/CPackConfig.cmake`
 # (or tools/cross/package.sh) makes accelcal_<version>_<arch>.deb for the
 # architecture the build is for (amd64, arm64 or armhf), holding the tool,
@@ -7,7 +8,9 @@
 # The udev rule: the i2c, spi and gpio groups get the character devices
 # (docs/wiring.md, "Running without root").
 install(FILES tools/udev/60-accelcal.rules DESTINATION lib/udev/rules.d)
-install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# Debian's machine-readable copyright file (DEP-5), where Debian policy 12.5 puts it.
+install(FILES tools/debian/copyright DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTERN "*.md")
 
 # Debian's name for the target architecture: the compiler's, not the host's
@@ -25,6 +28,7 @@ endif()
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME accelcal)
 set(CPACK_PACKAGE_VENDOR "accelcal")
+set(CPACK_RESOURCE_FILE_LICENSE "${PROJECT_SOURCE_DIR}/LICENSE")
 set(CPACK_PACKAGE_CONTACT "accelcal maintainers <accelcal@example.invalid>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
 set(CPACK_PACKAGE_DESCRIPTION

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Warning sets. Host code gets the common set; the core and every translation
 # unit that compiles core headers also gets -Wconversion -Wdouble-promotion,
 # because on a Cortex-M4F an unnoticed float->double promotion runs in

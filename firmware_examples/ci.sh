@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # What CI runs for the firmware: the arm-none-eabi toolchain, newlib(-nano),
 # the C++ library for newlib and QEMU, then the cortex-m4 workflow (configure
 # with the toolchain file, build the images, run the checks: forbidden

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Firmware examples for a Cortex-M4F (QEMU mps2-an386), built by the
 # cortex-m4 preset (toolchain cmake/arm-none-eabi.cmake, option
 # ACCELCAL_FIRMWARE_EXAMPLES). Included by the top-level CMakeLists, so every

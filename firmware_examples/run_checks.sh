@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # The firmware examples' checks, run by CTest in the cortex-m4 build:
 #
 #   run_checks.sh symbols|sizes|inclinometer|timing|bad_blob|calibration <build dir> <data dir>

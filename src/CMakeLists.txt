@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Compiled host parts. Each library has its own folder and CMakeLists; their
 # public headers sit beside the sources under src/accelcal/<part>/ and are
 # installed to include/accelcal/<part>/.

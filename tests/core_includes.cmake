@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 cmake_minimum_required(VERSION 3.25)
 # Run by CTest: the core (include/accelcal/**) includes only Eigen, other core
 # headers and C++ standard headers that need neither heap nor exceptions.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Installs the Debian 12 / Raspberry Pi OS bookworm packages accelcal needs.
 #
 #   tools/install-deps.sh            build + test dependencies

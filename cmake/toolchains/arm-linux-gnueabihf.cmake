@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # 32-bit Raspberry Pi OS on older boards and the Zero: Debian's
 # g++-arm-linux-gnueabihf (ARMv7, hard float; Debian's armhf baseline).
 set(CMAKE_SYSTEM_PROCESSOR armv7l)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Shared part of the Raspberry Pi toolchain files (aarch64-linux-gnu.cmake,
 # arm-linux-gnueabihf.cmake): Debian's cross compilers, the target's libraries
 # from Debian's arm64 / armhf packages unpacked into a folder by

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The board code alone, for the size budget: the same startup, console and
 // replayed I2C register file as the examples, with a main that reads the
 // samples over the bus by hand and prints the raw counts. An example's cost

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The board interface the firmware examples are written against: what a
 // real board (an STM32, an nRF52, ...) implements with its HAL, and what
 // emulated_board.cpp implements for QEMU's mps2-an386 with semihosting and a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The emulated board: QEMU's mps2-an386 (Cortex-M4F) with semihosting for
 // the console and exit, SysTick as the timer, and an ADXL345 that is a
 // register file replaying raw samples recorded on the host from the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Reset handler and vector table for a Cortex-M4F: copy .data, zero .bss,
 // enable the FPU (CP10/CP11 full access), paint the stack, run the static
 // constructors, call app_main(), exit with its code. No newlib crt0.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Example 2: calibration on the device. Reads the ADXL345 while the device
 // is turned through still poses, finds the poses with the core's
 // StaticDetector, and solves on the microcontroller, in float:

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Toolchain: GNU Arm Embedded (Debian gcc-arm-none-eabi, libnewlib-arm-none-eabi,
 # libstdc++-arm-none-eabi-newlib) for a Cortex-M4F.
 #

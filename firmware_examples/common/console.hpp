@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Tiny console formatting on board::console_write (no stdio: newlib's printf
 // buffers through malloc, and float printing would pull in double support).
 #pragma once

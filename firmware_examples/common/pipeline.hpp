@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The steps both firmware examples and the host test share, so that the
 // device and the host compute the same thing on the same input:
 //  - detect_poses: raw ADXL345 counts (full resolution, 256 LSB/g) → still

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Example 1: an inclinometer. Reads the ADXL345 through the board's I2C,
 // applies the calibration stored in flash as the core's blob (CRC checked at
 // boot; a bad blob falls back to raw readings and says so) and prints roll,

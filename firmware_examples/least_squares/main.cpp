@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The core's streaming least-squares fits (Axis1/2/3LeastSquares, behind
 // impl::NormalEquations) linked into an image, for the symbol check: they
 // must not reference the heap either. Fits six faces and two corners of a

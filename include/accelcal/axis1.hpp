@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: the 1-axis model (the study's Case 1, Model 1) and its inversion.
 //
 //   X = a * cos(alpha) + b

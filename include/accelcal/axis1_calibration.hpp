@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: calibration of the 1-axis model X = a * cos(alpha) + b.
 //
 // Two ways: the study's two-position closed form (axis up, axis down) and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: the 2-axis model (the study's Case 2, Model 1) and its inversion.
 //
 //   X = -a_x * sin(phi + alpha) + b_x

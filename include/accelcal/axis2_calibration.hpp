@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: calibration of the 2-axis model
 //   X = -a_x sin(phi + alpha) + b_x,  Z = a_z cos(phi + beta) + b_z.
 //

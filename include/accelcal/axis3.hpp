@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: the 3-axis model (the study's Case 3) and its correction.
 //
 // Axis i reads r_i = a_i (e_i . u) + b_i, with u the unit gravity-reaction

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: calibration of the 3-axis model r = M u + b.
 //
 // Each axis' reading is linear in its own four parameters (row i of M and

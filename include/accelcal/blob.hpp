@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: the calibration blob, a compact binary form of a calibration
 // for flash or EEPROM.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: CRC-32 (IEEE 802.3 / zlib / PNG: reflected polynomial
 // 0xEDB88320, initial value and final XOR 0xFFFFFFFF; "123456789" gives
 // 0xCBF43926). Table driven; the 1 KiB table is built at compile time and

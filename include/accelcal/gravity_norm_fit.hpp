@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: the fixture-free ("gravity-norm") 3-axis calibration on a
 // microcontroller: fixed memory, no heap, no exceptions, generic in the
 // scalar (float on a Cortex-M4F, double on a host).

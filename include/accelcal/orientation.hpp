@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: orientation from a calibrated 3-axis reading g (in g, the
 // gravity reaction in the sensor frame: +z up reads (0, 0, 1)).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: Result<T>, a value or the Status that explains its absence.
 //
 // Like std::expected (C++23) reduced to what a no-exception, no-heap core

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: streaming detection of static poses.
 //
 // Feeds on one sample at a time and emits each still interval once it ends,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: Status, the error value of the core and the drivers.
 //
 // The core never throws and never allocates, so a failure is a small value:

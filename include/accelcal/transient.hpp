@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: the settling transient of a static pose (the study's Model 2).
 //
 // When a device is placed or released it swings before it settles. The study

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The calibrators measured, not assumed (docs/performance.md quotes both parts).
 //
 // 1. Accuracy against the Cramér–Rao bound. For each noise level × pose count,

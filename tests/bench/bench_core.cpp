@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // ns per sample of the core's per-sample paths: angle inversion (1, 2, 3
 // axes) and 3-axis correction, in float and double. Each iteration handles
 // a block of kBlock pre-generated samples so loop and timer overheads

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // End to end on recordings accelcal's simulator did not make (issue 19;
 // docs/performance.md, "Pose extraction on the test bed").
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal guide's session length, measured over many simulated sessions
 // (docs/performance.md quotes it): the virtual hand follows the guided
 // session's instructions (4° placement error, the settling swing after each

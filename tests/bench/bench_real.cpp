@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Real recordings: how well does a calibration predict a pose it has not seen
 // (issue 18; docs/performance.md, "Real recordings: held-out norm error")?
 //

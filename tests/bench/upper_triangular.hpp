@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The benchmarks' reference fits: an upper-triangular correction C from six
 // consecutive parameters (C00, C01, C02, C11, C12, C22), the convention that
 // fixes the gravity-norm model's unobservable rotation.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Core parts (model, detector): strict core warnings, no host library.
 accelcal_add_test(test_transient CORE SOURCES test_transient.cpp test_static_detector.cpp)
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Issue 18: calibrating anyone's recording. The calibrators' results do not
 // depend on the readings' unit or offset; six axis-aligned poses calibrate
 // bias and scale with the skews held; a misfit beyond the poses' noise is

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The 2-axis ellipse calibrator (unknown table angles) on simulated poses with
 // known truth.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The creep fit (offset + A·e^(−rate·τ) per axis) on samples with known truth.
 #include <gtest/gtest.h>
 #include <Eigen/Core>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The fixture-free (gravity-norm) 3-axis calibrator on simulated poses with
 // known truth.
 #include <gtest/gtest.h>

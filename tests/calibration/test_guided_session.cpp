@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The guided session: unattended sessions on the virtual accelerometer reach
 // the target with honest uncertainties; a device that never keeps still, a
 // pose repeated and a pose that moved are each told apart.

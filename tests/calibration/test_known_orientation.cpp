@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The known-orientation calibrators (1, 2, 3 axes, Ceres) on simulated poses
 // with known truth: recovery, honest σ over many calibrations, imprecise
 // fixtures, temperature drift, moved poses and refusals.

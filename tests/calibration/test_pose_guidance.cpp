@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Pose guidance: the D-optimal choice against brute force, the determinant
 // lemma it relies on, the predicted σ against a plain inverse, and the plan's
 // count against what adding those poses really gives.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Segmentation of a whole recording: 30 poses, hand motion, placement
 // swings, glitches.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Segmentation of still readings whatever they look like: constant,
 // quantised, repeated rows, correlated noise, in any unit and offset; and
 // the σ of a pose mean against the truth.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Segmentation against the virtual accelerometer's physical swing.
 #include <gtest/gtest.h>
 #include <Eigen/Core>

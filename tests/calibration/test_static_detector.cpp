@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The streaming static detector on synthetic still/moving sequences.
 #include <gtest/gtest.h>
 #include <Eigen/Core>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The core transient model: values, derivatives, canonical form.
 #include <gtest/gtest.h>
 #include <Eigen/Core>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The transient fit on simulated swings with known truth.
 #include <ceres/jet.h>
 #include <gtest/gtest.h>

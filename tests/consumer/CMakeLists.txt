@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # A tiny project that uses an installed accelcal, as a user's would.
 cmake_minimum_required(VERSION 3.25)
 project(accelcal_consumer LANGUAGES CXX)

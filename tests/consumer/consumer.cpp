@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Uses each installed part that this accelcal build provides, so a missing
 // header, library or dependency in the installed package fails to build here.
 #include <accelcal/result.hpp>

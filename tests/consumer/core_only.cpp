@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Built by the install test with nothing but `pkg-config --cflags accelcal`.
 #include <accelcal/result.hpp>
 #include <accelcal/version.hpp>

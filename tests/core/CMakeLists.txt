@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 accelcal_add_test(test_status CORE SOURCES test_status.cpp)
 accelcal_add_test(test_core CORE SOURCES test_axis1.cpp test_axis2.cpp test_axis3.cpp
                   test_blob.cpp test_symmetric_eigen.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The core under firmware conditions: built with -fno-exceptions -fno-rtti
 // and EIGEN_RUNTIME_NO_MALLOC (asserts on), every hot path runs with
 // Eigen's heap disallowed; a heap allocation inside Eigen aborts this

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The forward models must accept ceres::Jet (automatic differentiation for
 // the host's nonlinear fits). Only Ceres' header-only jet.h is used; this
 // test is built wherever Ceres is (tests/core/CMakeLists.txt).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // impl::symmetric_eigen (Jacobi rotations), in float and double, for random
 // symmetric matrices of the sizes the normal equations use (2 to 4) and the
 // largest it is written for (10): V is orthonormal, V·diag(λ)·Vᵀ gives the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Shared helpers of the core tests: random numbers, angle differences and
 // tolerances derived from the scalar's epsilon.
 #pragma once

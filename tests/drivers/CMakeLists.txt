@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The chip drivers (header-only, core) against the simulated chips: one test
 # file per chip for its register-level details, and one conformance suite
 # that every driver passes on every bus it has. driver_test_support.hpp is

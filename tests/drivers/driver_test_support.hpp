@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Test support for the chip drivers (tests/drivers): what every driver test
 // needs around a driver and its register-level simulated chip.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The ADXL345 driver (include/accelcal/drivers/adxl345.hpp) against its
 // register-level simulated chip (SimAdxl345): exact bytes on both buses,
 // g values against the simulation's truth, rates, data-ready, FIFO,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // One conformance suite for every driver on every bus it has: the promises
 // of accelcal::Accelerometer (include/accelcal/drivers/accelerometer.hpp),
 // checked identically for each (chip, bus) pair through the interface only,

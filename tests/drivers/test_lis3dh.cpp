@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The LIS3DH driver (include/accelcal/drivers/lis3dh.hpp) against its
 // register-level simulated chip (SimLis3dh): bytes on the bus, g values
 // against the simulation's truth, rates, data-ready, FIFO, self-test, and

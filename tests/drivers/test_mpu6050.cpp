@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The MPU-6050 driver against the register-level simulated MPU-6050: bytes on
 // the bus, counts against the HandDevice's truth, rates, data-ready, FIFO,
 // self-test, thermometer and every injected fault.

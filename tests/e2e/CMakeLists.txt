@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # End-to-end: the built accelcal executable against the contract.
 
 # The tests start the tool through /bin/sh, as ACCELCAL_TOOL_COMMAND: its path,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal capture, end to end: the real drivers against the simulated
 // chips through the built tool; the recording calibrates to the simulated
 // sensor's truth; faults give exit 4 and a valid OUT.partial; a capture that

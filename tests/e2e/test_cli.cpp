@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Runs the accelcal executable as a user or a script would and checks what
 // the contract promises: formats, exit codes, error shapes, safe outputs,
 // and calibrations that agree with the simulator's truth within their σ.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The contract's device specs and the simulated-fault list, parsed.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal guide, end to end on the simulated device: an unattended session
 // reaches the target and agrees with the truth; a device that never keeps
 // still, a device that fails and Ctrl-C each stop without a calibration;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal on recordings as users have them (docs/contract.md, "Recordings
 // in other layouts"): a simulated recording rewritten with other column
 // names, metadata lines, no t column, a sample index, rows grouped out of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal report end to end: the page is self-contained, carries the
 // parameters and four plots for each kind of model, fails cleanly, and — when
 // a headless Chromium is available (CI requires it) — really renders.

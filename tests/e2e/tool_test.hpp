@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Running the built accelcal as a user or a script would: each test in a
 // folder of its own, stdout and stderr captured.
 #pragma once

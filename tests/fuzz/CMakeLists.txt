@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Fuzz harnesses (issue 11). Each harness tests/fuzz/fuzz_<name>.cpp defines
 # LLVMFuzzerTestOneInput and is built twice:
 #   - in every build, with replay_main.cpp (no libFuzzer, gcc too) as

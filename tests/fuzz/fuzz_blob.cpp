@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fuzz harness: the calibration blob decoder (include/accelcal/blob.hpp).
 //
 // Any bytes, as a flash page may hold: inspect_blob and the three decoders

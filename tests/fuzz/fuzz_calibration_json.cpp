@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fuzz harness: the calibration JSON reader (src/accelcal/io/calibration_json.hpp)
 // and what apply and report do with what it accepts.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The harnesses' property check: on violation, say which and abort, so
 // libFuzzer (and the replay tests) report it as a crash.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fuzz harness: the recording CSV reader (src/accelcal/io/recording.hpp).
 //
 // Any bytes: the reader either refuses them with an InputError "FILE:LINE:

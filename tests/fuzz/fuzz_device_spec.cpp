@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fuzz harness: the tool's device-spec and simulated-fault parsers
 // (tools/accelcal/device.cpp), which take --device and --sim-faults text.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fuzz harness: the segmentation of a recording into static poses
 // (src/accelcal/calibration/segmentation.hpp).
 //

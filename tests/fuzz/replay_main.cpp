@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Replays fuzz inputs through a harness without libFuzzer: each argument is
 // a file or a folder (walked recursively, in sorted order so runs repeat).
 // Used by the fuzz_replay.* tests, so every corpus file, crashes included,

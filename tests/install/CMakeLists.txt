@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Installs this build into a throwaway prefix, then configures, builds and
 # runs tests/consumer against it, once through find_package(accelcal CONFIG)
 # and once through pkg-config. This is what a user of the package does.

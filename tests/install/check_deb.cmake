@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Run by CTest (install.deb): makes the Debian package with CPack and checks
 # it as a Pi user would get it: its control fields, its files, the tool's
 # shared libraries against the Depends field, `accelcal --version` from the
@@ -35,7 +36,8 @@ set(contents "${LAST_OUTPUT}")
 foreach(f usr/bin/accelcal usr/include/accelcal/status.hpp usr/include/accelcal/version.hpp
           usr/include/accelcal/drivers/adxl345.hpp usr/lib/cmake/accelcal/accelcalConfig.cmake
           usr/lib/cmake/accelcal/accelcalTargets.cmake usr/share/pkgconfig/accelcal.pc
-          usr/lib/udev/rules.d/60-accelcal.rules usr/share/doc/accelcal/README.md)
+          usr/lib/udev/rules.d/60-accelcal.rules usr/share/doc/accelcal/README.md
+          usr/share/doc/accelcal/LICENSE usr/share/doc/accelcal/copyright)
   string(FIND "${contents}" " ./${f}\n" at)
   if(at LESS 0)
     message(FATAL_ERROR "the package has no /${f}:\n${contents}")
@@ -45,6 +47,10 @@ endforeach()
 # 3. Every shared library the tool needs is in a package named in Depends.
 set(root ${WORK}/unpacked)
 run(dpkg-deb -x ${deb} ${root})
+file(READ ${root}/usr/share/doc/accelcal/copyright copyright)
+if(NOT copyright MATCHES "\nFiles: \\*\nCopyright: [^\n]+\nLicense: MIT\n")
+  message(FATAL_ERROR "the package's copyright file does not license every file MIT:\n${copyright}")
+endif()
 run(readelf -d ${root}/usr/bin/accelcal)
 string(REGEX MATCHALL "\\(NEEDED\\)[^[]*\\[([^]]+)\\]" needed_lines "${LAST_OUTPUT}")
 string(REGEX MATCH "Depends: ([^\n]*)" _ "${control}")

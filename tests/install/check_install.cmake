@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Run by CTest (see CMakeLists.txt): install, then build a consumer.
 include(${CMAKE_CURRENT_LIST_DIR}/run.cmake)
 

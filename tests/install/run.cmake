@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Shared by the install checks (check_install.cmake, check_deb.cmake):
 # run(COMMAND...) runs a command, stops the check with its output when it
 # fails, and leaves its stdout in LAST_OUTPUT.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 accelcal_add_test(test_io_csv_reader SOURCES test_csv_reader.cpp LIBS accelcal::io)
 accelcal_add_test(test_io_input_layouts SOURCES test_input_layouts.cpp LIBS accelcal::io)
 accelcal_add_test(test_io_csv_writer SOURCES test_csv_writer.cpp LIBS accelcal::io)

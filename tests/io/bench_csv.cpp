@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Throughput of the recording CSV reader and writer on a 3-axis recording
 // (1 M rows by default; --rows N via the benchmark argument below).
 // Run: build/<dir>/tests/io/bench_csv [--benchmark_filter=...]

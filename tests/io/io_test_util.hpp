@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Helpers shared by the accelcal::io tests: a private temp folder per test
 // and a check that a call fails with the expected InputError.
 #pragma once

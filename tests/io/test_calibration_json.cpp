@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The calibration JSON: round trips for each model, extra keys kept, and
 // every refusal the contract names.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The recording CSV reader: what it accepts, what it refuses (with the exact
 // FILE:LINE), and that the streaming and whole-file readers agree.
 #include <fcntl.h>

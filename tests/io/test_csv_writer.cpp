@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The CSV writer (shortest round-trip numbers, exact format) and the safe
 // output rule: a failed write leaves an existing file byte-identical and
 // creates none.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Recordings as users have them (docs/contract.md, "Recordings in other
 // layouts"): time from a rate or an index column, axis aliases, --columns,
 // metadata lines before the header, rows out of time order; and the real

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Tests of the driver interfaces (core, header-only) and of the Linux back
 # ends through a fake system-call layer: this machine, like CI, has no I2C,
 # SPI or GPIO devices.

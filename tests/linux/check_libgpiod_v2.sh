@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # Builds accelcal::linux_drivers against libgpiod 2.x WITHOUT installing it:
 # downloads Debian bookworm-backports' libgpiod-dev and libgpiod3 with a
 # private apt configuration (the system's sources and state are untouched),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A scripted stand-in for the kernel: records every open, close and ioctl,
 // copies out each i2c_msg and spi_ioc_transfer exactly as the back end
 // built it, and answers reads with chosen bytes or fails with chosen errno.

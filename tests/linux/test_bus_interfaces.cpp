@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The core's driver interfaces (header-only, no heap): Clock, VirtualClock,
 // Deadline, and a RegisterBus implemented the way a firmware board would,
 // used the way a chip driver will (first-byte bits chosen by the driver).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // GpioDataReady: spec parsing, and its handling of every libgpiod outcome
 // through a fake GpiodApi; then the real libgpiod (v1 or v2, whichever this
 // build uses) failing on this machine, which has no GPIO chips.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // LinuxI2cBus against a fake kernel: the exact I2C_RDWR transactions, the
 // open sequence, and every errno the adapters are documented to return
 // (Documentation/i2c/fault-codes.rst; i2c-bcm2835 answers a NACK with

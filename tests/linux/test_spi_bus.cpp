@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // LinuxSpiBus against a fake kernel: the open-time mode / word size / speed
 // ioctls and their read-backs, and the exact spi_ioc_transfer pairs of a
 // register read and write (include/uapi/linux/spi/spidev.h).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Test support: how many repetitions a statistical test runs.
 //
 // A native build runs every one. The emulated (aarch64, armhf under

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A guided session on the virtual accelerometer: a hand that follows the
 // session's instructions (with its placement error, the settling swing,
 // glitches and noise), for the guided-session tests and benchmark.

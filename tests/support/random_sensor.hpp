@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Test support: a random uncalibrated 3-axis part, r = M·u + b, for the
 // calibrators' truth-based tests and benchmarks.
 #pragma once

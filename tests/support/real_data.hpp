@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Test support: ../shared/real, recordings of real sensors that other
 // projects published (their README and licences are there). A user's clone
 // has no ../shared: tests that need it are skipped with a message, except

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Recordings with their truth, generated from the physics alone: no accelcal headers, by
 # design, so that the project's simulator and calibrators cannot share a mistake with it.
 add_library(accelcal_testbed STATIC physics_recording.cpp)

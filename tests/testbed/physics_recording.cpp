@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "physics_recording.hpp"
 
 #include <Eigen/Geometry>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // testbed: recordings of static poses with their truth, generated from the physics alone.
 //
 // Independent of the project's simulator and headers by design, so that a bug shared by

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The testbed's recordings against the physics they claim: truth, masks, geometry, units.
 #include "physics_recording.hpp"
 

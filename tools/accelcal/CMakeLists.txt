@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 find_package(CLI11 2 REQUIRED)
 
 # One source file per subcommand; main.cpp registers them.

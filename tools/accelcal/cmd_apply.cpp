@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal apply: a calibration applied to a recording, row by row, in
 // constant memory; and the calibration JSON <-> firmware blob conversion.
 #include <cmath>

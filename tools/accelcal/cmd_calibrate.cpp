@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal calibrate: a recording in, a calibration out, with 1σ for every
 // parameter and a plain verdict; exit 3 when the data cannot tell.
 #include <Eigen/Geometry>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal capture: samples from a chip (on I2C/SPI, or simulated) to a
 // recording CSV, written as OUT.partial as it goes and renamed to OUT when
 // complete; after a fault, Ctrl-C or a write error the .partial stays as a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal fit-transient: the damped-oscillation fit (the study's Model 2)
 // of one segment of a recording, to the contract's fit-transient JSON.
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal guide: a guided, fixture-free calibration by hand. Tells the
 // person where to put the board, waits until it is still, takes each pose as
 // soon as its static value is known well enough, and stops at the target

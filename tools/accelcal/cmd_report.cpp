@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal report: a calibration and its recording as one self-contained HTML
 // page with SVG plots — what a person checks before trusting a calibration.
 #include <Eigen/Dense>

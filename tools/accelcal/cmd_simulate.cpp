@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal simulate: a recording from the virtual accelerometer, and beside
 // it the true parameters as a calibration JSON, so any calibration can be
 // checked against the truth.

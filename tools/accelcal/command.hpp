@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The accelcal tool: how subcommands plug into main and report failure.
 #pragma once
 

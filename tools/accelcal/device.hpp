@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The device behind `capture` and `guide`: the contract's device specs
 // parsed, and an open chip driver over a Linux bus or a simulated chip.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "gravity_norm_output.hpp"
 
 #include <cmath>

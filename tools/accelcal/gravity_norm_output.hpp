@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A gravity-norm calibration as the calibration JSON has it: what calibrate
 // and guide both write.
 #pragma once

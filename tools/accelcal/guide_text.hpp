@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // What `accelcal guide` says to a person: how to place the board for an
 // orientation, in the sensor's axes, with a small drawing a terminal shows.
 #pragma once

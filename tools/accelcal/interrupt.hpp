@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Ctrl-C and SIGTERM during long device work (capture, guide): a flag the
 // loop checks, so the command stops cleanly and says what it kept.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: calibrate accelerometers and turn their readings into orientation.
 #include <cstdio>
 #include <exception>

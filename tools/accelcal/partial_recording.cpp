@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "partial_recording.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A recording written while samples arrive (capture, guide --record): to
 // OUT.partial, handed to the OS at row boundaries a few times a second, and
 // renamed to OUT when complete. After a device fault, Ctrl-C or a write

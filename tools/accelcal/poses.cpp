@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "poses.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Static poses of a recording: where the device was still, and what it read.
 #pragma once
 

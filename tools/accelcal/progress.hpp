@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A progress bar on stderr for long work — only when stderr is a terminal, so
 // logs, pipes and CI never see carriage returns.
 #pragma once

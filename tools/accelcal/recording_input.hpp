@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The input recording of calibrate, report, apply and fit-transient: the
 // options for recordings in other layouts, read whole with a progress bar
 // on a terminal, notes and warnings printed, and the refusals all need.

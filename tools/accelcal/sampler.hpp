@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Samples from an open device, one at a time, however the chip is read:
 // waiting for data-ready edges, polling its status register, or draining its
 // FIFO. Shared by capture and guide.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Small SVG plots for `accelcal report`: line plots with shaded spans, bar
 // charts with error bars, and the orientations on a sphere or a circle.
 // Self-contained markup (no scripts, fonts or external references).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The simulator's true parameters in the calibration file's terms.
 #pragma once
 

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # The tool's end-to-end speed and memory on a one-hour, 1 kHz, 3-axis recording
 # (issue 6): calibrate under 5 s with at most ~100 bytes per sample, apply
 # streaming at 2 million rows per second or more in constant memory; and on

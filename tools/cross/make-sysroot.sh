@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Builds a folder of Debian bookworm's arm64 or armhf libraries that accelcal
 # links against, for the aarch64 / armhf presets:
 #

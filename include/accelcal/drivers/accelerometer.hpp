@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: Accelerometer, what every chip driver offers (ADXL345, MPU-6050,
 // LIS3DH), so that `accelcal capture`, `accelcal guide` and a firmware loop
 // are written once for all chips, and one conformance suite

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: Adxl345, the Accelerometer driver of the Analog Devices ADXL345
 // (3-axis, ±2/4/8/16 g, I2C or 4-wire SPI, 32-level FIFO, no thermometer).
 //

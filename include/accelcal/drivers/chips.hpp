@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: the chips accelcal drives, by ChipId: their identity values and
 // default I2C addresses (facts from each driver's header, where the data
 // sheet is cited).

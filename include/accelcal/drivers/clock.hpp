@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: time for drivers, real or virtual.
 //
 // Drivers never read a system clock or sleep on their own: they are handed a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: DataReadyLine, a chip's data-ready (interrupt) output as seen by
 // the code that reads samples.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: the STMicroelectronics LIS3DH driver (I2C and SPI).
 //
 // Register facts are from the LIS3DH data sheet, DocID17530 Rev 2 (December

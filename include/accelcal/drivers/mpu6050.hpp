@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: Mpu6050, the accelerometer part of the InvenSense/TDK MPU-6050.
 //
 // Sources (cited as [PS] and [RM] below):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal: RegisterBus, what a chip driver needs from an I2C or SPI bus.
 //
 // Every accelerometer accelcal drives is a bank of 8-bit registers behind

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal internal: small scalar helpers shared by the core headers.
 //
 // Everything here is generic in the scalar: the calls go through ADL

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal internal: streaming linear least squares through normal equations.
 //
 // A model y = theta^T x with P regressors and K outputs that share them (the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal internal: eigenvalues and eigenvectors of a small symmetric
 // matrix by cyclic Jacobi rotations.
 //

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 find_package(Ceres 2.1 REQUIRED)
 
 accelcal_add_host_library(

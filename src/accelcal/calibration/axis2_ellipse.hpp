@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::calibration: the 2-axis calibration when the table angles are
 // unknown (a 2-axis sensor turned by hand in a vertical plane).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/calibration/creep_fit.hpp"
 
 #include <Eigen/Dense>

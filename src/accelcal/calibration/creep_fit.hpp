@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::calibration: the overdamped settling of a pose (a creep).
 //
 //   x_k(τ) = offset_k + amplitude_k·e^(−rate·τ),   τ = t − t[0],

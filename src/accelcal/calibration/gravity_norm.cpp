@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/calibration/gravity_norm.hpp"
 
 #include "accelcal/calibration/impl/ceres_solve.hpp"

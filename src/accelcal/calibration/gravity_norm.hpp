@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::calibration: the fixture-free ("gravity-norm") 3-axis calibration.
 //
 // The device is held or placed still in varied, unknown poses. The only

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/calibration/guided_session.hpp"
 
 #include <Eigen/Dense>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::calibration: a guided, fixture-free 3-axis calibration as it
 // happens — the logic of `accelcal guide` without any input or output.
 //

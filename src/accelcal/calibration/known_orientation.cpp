@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/calibration/known_orientation.hpp"
 
 #include "accelcal/calibration/reading_frame.hpp"

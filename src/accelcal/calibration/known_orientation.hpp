@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::calibration: known-orientation (fixture) calibration, 1, 2 and 3
 // axes, refined by Ceres.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/calibration/pose_guidance.hpp"
 
 #include <Eigen/Cholesky>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::calibration: which orientation to add next, and how many more
 // poses a target uncertainty needs — model-agnostic experiment design.
 //

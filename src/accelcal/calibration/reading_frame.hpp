@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::calibration: the frame every calibrator solves in. Readings come
 // in any unit and offset (raw unsigned counts around 32768, m/s², g); each
 // calibrator maps its pose means to reading = centre + scale·normalised,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/calibration/segmentation.hpp"
 
 #include <Eigen/Eigenvalues>

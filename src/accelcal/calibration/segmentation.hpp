@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::calibration: the static poses of a whole recording.
 //
 // Runs the core's streaming StaticDetector over the recording, then works on

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/calibration/solver.hpp"
 
 #include <Eigen/Dense>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::calibration: what every least-squares calibrator shares — how its
 // covariance is scaled, the bias temperature terms, and the robust statistics
 // behind outlier rejection.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/calibration/transient_fit.hpp"
 
 #include "accelcal/calibration/impl/ceres_solve.hpp"

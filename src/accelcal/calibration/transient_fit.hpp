@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::calibration: fitting the settling transient (the study's Model 2).
 //
 //   x_k(τ) = offset_k − amplitude_k·e^(−damping·τ)·sin(omega·τ + phase_k),

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # accelcal::io: recording CSV, safe output and calibration JSON.
 # nlohmann-json is PUBLIC: calibration_json.hpp exposes nlohmann::ordered_json
 # (CalibrationFile::extra); the package config finds it for consumers.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/io/calibration_json.hpp"
 
 #include <Eigen/LU>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::io: the calibration JSON (docs/contract.md, "Calibration JSON").
 //
 // CalibrationFile is the file's content as a host struct. Reading checks

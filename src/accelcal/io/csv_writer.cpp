@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/io/csv_writer.hpp"
 
 #include <charconv>

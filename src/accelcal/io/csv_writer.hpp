@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::io: writing CSV in the recording format (and apply's output).
 //
 // Numbers are written with std::to_chars in the shortest form that reads

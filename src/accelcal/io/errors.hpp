@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::io: the two error types of the host I/O layer.
 //
 // Bad input (a file the user gave us is wrong or unreadable) and a failed

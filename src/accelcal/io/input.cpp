@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/io/input.hpp"
 
 #include <fcntl.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::io: a file or stdin opened for reading in large blocks.
 //
 // The readers pull bytes through this instead of iostreams: one read(2) per

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/io/output.hpp"
 
 #include <fcntl.h>

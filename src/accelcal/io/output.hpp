@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::io: safe output, the contract's "a failed command never creates
 // its output and never alters an existing one".
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::io: the recording CSV (docs/contract.md, "Recording CSV").
 //
 // One parser, two ways to use it:

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # accelcal::linux_drivers: i2c-dev and spidev register buses, the host clock,
 # and the data-ready GPIO line through libgpiod.
 find_package(PkgConfig REQUIRED)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/linux/gpio_data_ready.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::linux_drivers: a chip's data-ready pin on a GPIO line, through
 // libgpiod (v1 or v2, chosen at build time; see gpiod_api.hpp).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::linux_drivers: the few libgpiod operations the data-ready line
 // needs, behind one interface.
 //

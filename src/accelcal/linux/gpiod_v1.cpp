@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // GpiodApi on libgpiod 1.x (tested with 1.6.3). API: gpiod.h of libgpiod
 // v1.6: gpiod_chip_open / gpiod_chip_open_by_label, gpiod_chip_get_line,
 // gpiod_line_request_rising_edge_events, gpiod_line_event_wait,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // GpiodApi on libgpiod >= 2.0 (written against 2.1's gpiod.h). The v2 API
 // has no "open by label": chips are scanned in /dev and compared by
 // gpiod_chip_info_get_label. A request is built from line settings (input,

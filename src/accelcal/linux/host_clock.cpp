@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/linux/host_clock.hpp"
 
 #include <thread>

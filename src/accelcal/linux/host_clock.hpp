@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::linux_drivers: the host's monotonic clock as an accelcal::Clock.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/linux/i2c_bus.hpp"
 
 #include <linux/i2c-dev.h>

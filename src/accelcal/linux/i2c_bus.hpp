@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::linux_drivers: a chip on /dev/i2c-N through i2c-dev's I2C_RDWR.
 //
 // Kernel interface: Documentation/i2c/dev-interface.rst and

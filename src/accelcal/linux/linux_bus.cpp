@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/linux/linux_bus.hpp"
 
 #include <fcntl.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::linux_drivers: what the Linux I2C and SPI back ends share.
 //
 // Namespace note: not accelcal::linux, because `linux` is a predefined macro

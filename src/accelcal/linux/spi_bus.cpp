@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/linux/spi_bus.hpp"
 
 #include <linux/spi/spidev.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // accelcal::linux_drivers: a chip on /dev/spidevB.C through spidev's
 // SPI_IOC_MESSAGE.
 //

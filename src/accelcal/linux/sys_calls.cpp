@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/linux/sys_calls.hpp"
 
 #include <fcntl.h>

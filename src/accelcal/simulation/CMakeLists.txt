@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 accelcal_add_host_library(
   simulation
   SOURCES virtual_accelerometer.cpp

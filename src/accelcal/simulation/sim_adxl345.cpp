@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/simulation/sim_adxl345.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // SimAdxl345: the ADXL345's register map behind a SimChip (ADXL345 data
 // sheet, Analog Devices, Rev. E; register constants from
 // accelcal/drivers/adxl345.hpp, namespace adxl345_reg).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/simulation/sim_chip.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A simulated accelerometer chip at register level: the RegisterBus a real
 // driver talks to, with the chip's register map behind it, its data-ready
 // line, and faults on demand. The physics comes from a HandDevice (the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/simulation/sim_adxl345.hpp"
 #include "accelcal/simulation/sim_chip.hpp"
 #include "accelcal/simulation/sim_lis3dh.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/simulation/sim_lis3dh.hpp"
 
 #include <algorithm>

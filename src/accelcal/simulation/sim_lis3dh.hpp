@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The LIS3DH at register level (STMicroelectronics data sheet DocID17530
 // Rev 2, "DS" below, and application note AN3308): I2C with the SUB(7)
 // auto-increment bit, SPI with the RW and MS bits, the power-on register

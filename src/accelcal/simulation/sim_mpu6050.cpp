@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/simulation/sim_mpu6050.hpp"
 
 #include <cmath>

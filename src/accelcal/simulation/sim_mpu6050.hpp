@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // SimMpu6050: the MPU-6050's register map behind a SimChip (accelerometer,
 // thermometer, interrupt logic and FIFO; the gyroscope reads 0).
 //

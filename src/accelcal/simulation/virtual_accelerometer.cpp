@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "accelcal/simulation/virtual_accelerometer.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The virtual accelerometer: a sensor with the defects real parts have, on a
 // device that a hand or a fixture moves from pose to pose. It feeds
 // `accelcal simulate`, the simulated chips behind `--device sim`, and every

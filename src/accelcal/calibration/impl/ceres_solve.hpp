@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Private to the calibration library (not installed): the Ceres settings every
 // calibrator solves with.
 #pragma once
