@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 #include <Eigen/Core>
 
@@ -6,6 +7,7 @@
 
 #include "accelcal/result.hpp"
 #include "accelcal/status.hpp"
+#include "accelcal/try.hpp"
 #include "accelcal/version.hpp"
 
 namespace accelcal {
@@ -75,6 +77,52 @@ TEST(Result, CopyAndAssignNonTrivial) {
   a = Result<std::string>(Status(StatusCode::kInternal, "x"));
   EXPECT_FALSE(a.ok());
   EXPECT_EQ(b->size(), 100u);
+}
+
+// ACCELCAL_TRY: a failure returns at once, with its code and message; an ok
+// lets the function go on; the expression is evaluated exactly once.
+Status step(int* calls, StatusCode code) {
+  ++*calls;
+  return code == StatusCode::kOk ? Status() : Status(code, "step failed");
+}
+Result<int> counted(int* calls, bool fail) {
+  ++*calls;
+  if (fail) return Status(StatusCode::kUnavailable, "no ACK");
+  return 7;
+}
+Status two_steps(int* calls, StatusCode first, StatusCode second) {
+  ACCELCAL_TRY(step(calls, first));
+  ACCELCAL_TRY(step(calls, second));
+  return Status();
+}
+Result<int> doubled(int* calls, bool fail) {
+  ACCELCAL_TRY_ASSIGN(const int v, counted(calls, fail));
+  ACCELCAL_TRY(step(calls, StatusCode::kOk));
+  return 2 * v;
+}
+
+TEST(Try, ReturnsTheFirstFailureAndEvaluatesOnce) {
+  int calls = 0;
+  EXPECT_TRUE(two_steps(&calls, StatusCode::kOk, StatusCode::kOk).ok());
+  EXPECT_EQ(calls, 2);
+  calls = 0;
+  const Status st = two_steps(&calls, StatusCode::kDeadlineExceeded, StatusCode::kOk);
+  EXPECT_EQ(st.code(), StatusCode::kDeadlineExceeded);
+  EXPECT_STREQ(st.message(), "step failed");
+  EXPECT_EQ(calls, 1);
+}
+
+TEST(Try, AssignTakesTheValueOrReturnsTheStatusInAResult) {
+  int calls = 0;
+  const Result<int> r = doubled(&calls, false);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(*r, 14);
+  EXPECT_EQ(calls, 2);
+  calls = 0;
+  const Result<int> failed = doubled(&calls, true);
+  ASSERT_FALSE(failed.ok());
+  EXPECT_EQ(failed.status().code(), StatusCode::kUnavailable);
+  EXPECT_EQ(calls, 1);
 }
 
 TEST(Version, MatchesProject) {
