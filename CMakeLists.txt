@@ -29,6 +29,16 @@ else()
   set(_accelcal_werror_default OFF)
 endif()
 option(ACCELCAL_WERROR "Treat warnings as errors" ${_accelcal_werror_default})
+# ccache, where installed: an unchanged file is not compiled again, in any
+# build folder or clone (CI keeps its cache between runs: docs/development.md).
+option(ACCELCAL_CCACHE "Compile through ccache when it is installed" ON)
+if(ACCELCAL_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(ACCELCAL_CCACHE_PROGRAM ccache)
+  if(ACCELCAL_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${ACCELCAL_CCACHE_PROGRAM})
+    set(CMAKE_C_COMPILER_LAUNCHER ${ACCELCAL_CCACHE_PROGRAM})
+  endif()
+endif()
 
 if(NOT CMAKE_CXX_STANDARD)
   set(CMAKE_CXX_STANDARD 17)
