@@ -1,43 +1,8 @@
 // SPDX-License-Identifier: MIT
-// accelcal: streaming detection of static poses.
-//
-// Feeds on one sample at a time and emits each still interval once it ends,
-// with its outlier-trimmed mean, per-axis noise, sample count and time span.
-// Memory is fixed at compile time (a window of kWindow samples plus a few
-// numbers per axis), nothing is allocated, no exceptions: it runs on a
-// microcontroller as it runs on a host.
-//
-// How it decides:
-//  - the variance of each axis over the last kWindow samples, from running
-//    sums of deviations from a reference that is re-centred every window
-//    (so float sums do not cancel catastrophically around 1 g);
-//  - a per-axis noise floor it learns itself, stepped once per disjoint
-//    window (overlapping windows are too correlated to count): the
-//    geometric mean of the first 8 windows' variances, then a running
-//    quantile (median by default) by multiplicative up/down steps. Windows
-//    far above it (motion) barely move it, so long motion does not raise it.
-//    No initial rest period is needed: the first window seeds it (while it
-//    rests on few windows, leaving a pose needs a wider margin), and a window
-//    ten times below it, which only follows a floor seeded by motion, halves
-//    it in log at once and restarts the open pose;
-//  - hysteresis: a pose begins when every axis' window variance is below
-//    enter_ratio·floor, and ends when one exceeds leave_ratio·floor or when
-//    max_outlier_run consecutive samples fall beyond outlier_k·σ of the
-//    pose's mean (a sharp start of motion). Shorter outlier runs are glitches
-//    (bad bus reads): dropped and counted, the pose goes on;
-//  - the ends of a pose are trimmed while its edge samples sit more than
-//    3 σ from the mean of the rest (the last of a swing, the first of a
-//    move), so a window's worth of gradual motion does not bias the mean;
-//  - a pose shorter than min_still_duration is not emitted;
-//  - quantised readings (resolution q > 0): rounding alone gives a still
-//    window up to (q/2)² of variance (a reading toggling between two codes)
-//    and q²/12 on average, so the floor never falls below q²/12 and every
-//    test compares against at least q²/4: a window of constant readings, or
-//    one toggling between adjacent codes, is still. See docs/calibration.md,
-//    "Poses: what is still, and the σ of a mean".
-//
-// Times are Scalar: with float keep them relative (float has a 1 ms
-// resolution only up to about 16000 s).
+// accelcal: StaticDetector, streaming detection of still poses, one sample at
+// a time, in fixed memory (no heap, no exceptions): how it decides is in
+// docs/transient.md, "The static-pose detector", and docs/calibration.md,
+// "Poses" (quantised readings).
 #pragma once
 
 #include <Eigen/Core>
@@ -112,6 +77,8 @@ class StaticDetector {
   using Vector = Eigen::Matrix<Scalar, kAxes, 1>;
   using Segment = StaticSegment<Scalar, kAxes>;
   using Config = StaticDetectorConfig<Scalar>;
+  /// Samples in one window of the variance test.
+  static constexpr int window = kWindow;
 
   StaticDetector() noexcept { apply_config(); }
 

@@ -48,7 +48,7 @@
 
 #include "accelcal/calibration/gravity_norm.hpp"
 #include "accelcal/calibration/known_orientation.hpp"
-#include "accelcal/calibration/solver.hpp"
+#include "accelcal/calibration/robust_fit.hpp"
 #include "physics_recording.hpp"
 
 namespace {

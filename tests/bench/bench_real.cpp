@@ -47,7 +47,8 @@
 #include <vector>
 
 #include "accelcal/calibration/gravity_norm.hpp"
-#include "accelcal/calibration/solver.hpp"
+#include "accelcal/calibration/robust_fit.hpp"
+#include "accelcal/calibration/util.hpp"
 #include "accelcal/io/recording.hpp"
 #include "poses.hpp"
 #include "upper_triangular.hpp"
@@ -255,12 +256,6 @@ std::vector<Fold> leave_one_out(const std::vector<PoseObservation>& poses, const
   return folds;
 }
 
-std::string join(const std::vector<std::string>& v, const char* sep) {
-  std::string s;
-  for (const std::string& x : v) s += (s.empty() ? "" : sep) + x;
-  return s;
-}
-
 Fitter accelcal_fitter(const std::vector<std::string>& all_fixed) {
   return [all_fixed](const std::vector<PoseObservation>& p, Fold& fold) -> std::optional<Model> {
     accelcal::calibration::GravityNormDiagnostics diag;
@@ -271,13 +266,15 @@ Fitter accelcal_fitter(const std::vector<std::string>& all_fixed) {
       return std::nullopt;
     }
     if (fit->fixed != all_fixed)
-      fold.note = "held " + (fit->fixed.empty() ? "none" : join(fit->fixed, ","));
+      fold.note =
+          "held " + (fit->fixed.empty() ? "none" : accelcal::calibration::join(fit->fixed, ","));
     if (!fit->dropped.empty()) {
       // The fold's indices are into the other poses: back to the recording's.
       std::vector<std::string> idx;
       for (std::size_t k : fit->dropped)
         idx.push_back(std::to_string(k < fold.left_out ? k : k + 1));
-      fold.note += std::string(fold.note.empty() ? "" : "; ") + "dropped pose " + join(idx, ",");
+      fold.note += std::string(fold.note.empty() ? "" : "; ") + "dropped pose " +
+                   accelcal::calibration::join(idx, ",");
     }
     return Model{fit->correction, fit->bias};
   };
@@ -497,7 +494,7 @@ FileResult run_file(const fs::path& dir, const Source& src) {
   out.ran = true;
   out.linearised = all->held_out_norm_rms;
   out.linearised_poses = all->held_out_poses;
-  out.fixed = all->fixed.empty() ? "none" : join(all->fixed, ", ");
+  out.fixed = all->fixed.empty() ? "none" : accelcal::calibration::join(all->fixed, ", ");
   out.misfit = all->misfit;
   out.used = all->poses_used;
   out.dropped = all->dropped.size();

@@ -10,12 +10,11 @@
 
 #include "../support/effort.hpp"
 #include "accelcal/calibration/transient_fit.hpp"
+#include "accelcal/impl/math.hpp"
 #include "accelcal/transient.hpp"
 
 namespace accelcal::calibration {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct Truth {
   double amplitude, damping, omega, phase, offset;
@@ -49,8 +48,8 @@ void expect_axis(const TransientFit& f, std::size_t a, Truth truth, double rel =
   EXPECT_NEAR(f.damping, p.damping, rel * p.damping);
   EXPECT_NEAR(f.omega, p.omega, rel * p.omega);
   EXPECT_NEAR(wrap_to_pi(ax.phase - p.phase), 0.0, 0.05);
-  EXPECT_GT(ax.phase, -kPi);
-  EXPECT_LE(ax.phase, kPi);
+  EXPECT_GT(ax.phase, -accelcal::impl::pi<double>());
+  EXPECT_LE(ax.phase, accelcal::impl::pi<double>());
   EXPECT_GT(ax.amplitude, 0.0);
   EXPECT_GT(ax.offset_sigma, 0.0);
   EXPECT_LT(std::abs(ax.offset - p.offset), 3.0 * ax.offset_sigma)
@@ -68,7 +67,7 @@ TEST(TransientFit, StudysSlowF1) {
   ASSERT_TRUE(f.ok()) << f.status().message();
   ASSERT_TRUE(f->oscillation());
   expect_axis(*f, 0, truth);
-  EXPECT_NEAR(wrap_to_pi(f->axes[0].phase - kPi), 0.0, 0.05);
+  EXPECT_NEAR(wrap_to_pi(f->axes[0].phase - accelcal::impl::pi<double>()), 0.0, 0.05);
   EXPECT_NEAR(f->residual_rms, 0.002, 0.0002);
   EXPECT_GT(f->damping_sigma, 0.0);
   EXPECT_GT(f->omega_sigma, 0.0);
@@ -100,7 +99,7 @@ TEST(TransientFit, PhaseIsRelativeToTheFirstSample) {
   ASSERT_TRUE(f->oscillation());
   EXPECT_DOUBLE_EQ(f->t0, 1234.5);
   expect_axis(*f, 0, truth);
-  EXPECT_NEAR(f->axes[0].phase, wrap_to_pi(4.0 + kPi), 0.02);
+  EXPECT_NEAR(f->axes[0].phase, wrap_to_pi(4.0 + accelcal::impl::pi<double>()), 0.02);
 }
 
 TEST(TransientFit, StudysTwoAxesShareDampingAndFrequency) {
@@ -118,7 +117,8 @@ TEST(TransientFit, StudysTwoAxesShareDampingAndFrequency) {
   expect_axis(*f, 0, tx);
   expect_axis(*f, 1, tz);
   // Opposite amplitudes: same canonical amplitude, phases π apart.
-  EXPECT_NEAR(std::abs(wrap_to_pi(f->axes[0].phase - f->axes[1].phase)), kPi, 0.02);
+  EXPECT_NEAR(std::abs(wrap_to_pi(f->axes[0].phase - f->axes[1].phase)),
+              accelcal::impl::pi<double>(), 0.02);
   // Sharing σ and ω helps: better than either axis alone.
   Eigen::MatrixXd only_x = x.col(0);
   const Result<TransientFit> fx = fit_transient(t, only_x);
@@ -130,7 +130,8 @@ TEST(TransientFit, UncertaintiesAreHonest) {
   // Monte Carlo: RMS of (error / reported σ) ≈ 1 for every parameter.
   const int kRuns = test::repetitions(100, 20);
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> u(-kPi, kPi);
+  std::uniform_real_distribution<double> u(-accelcal::impl::pi<double>(),
+                                           accelcal::impl::pi<double>());
   double z_off = 0.0, z_amp = 0.0, z_damp = 0.0, z_omega = 0.0;
   for (int run = 0; run < kRuns; ++run) {
     const Truth truth{0.2, 0.5, 3.0, u(rng), 0.3};
@@ -161,9 +162,10 @@ TEST(TransientFit, RandomSwingsConvergeFromTheDataAlone) {
   for (int run = 0; run < runs; ++run) {
     const double omega = 0.8 * std::pow(15.0 / 0.8, u(rng));
     const double damping = omega * (0.01 + 0.2 * u(rng));
-    const Truth truth{0.05 + 0.3 * u(rng), damping, omega, kPi * (2 * u(rng) - 1), u(rng) - 0.5};
+    const Truth truth{0.05 + 0.3 * u(rng), damping, omega,
+                      accelcal::impl::pi<double>() * (2 * u(rng) - 1), u(rng) - 0.5};
     // Long enough for the swing to fall to ~1/50 and for two cycles.
-    const double seconds = std::max(4.0 / damping, 4.0 * kPi / omega);
+    const double seconds = std::max(4.0 / damping, 4.0 * accelcal::impl::pi<double>() / omega);
     Eigen::VectorXd t;
     Eigen::MatrixXd x;
     simulate({truth}, std::min(seconds, 40.0), 100.0, 0.002, rng, &t, &x);

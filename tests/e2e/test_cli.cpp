@@ -58,6 +58,39 @@ TEST_F(Cli, BadUsageIsExit2) {
   EXPECT_FALSE(fs::exists(path("a.csv")));
 }
 
+// Option values are checked while parsing, before any file is read: each bad
+// value is exit 2 with "--NAME: must be ..." naming what was given.
+TEST_F(Cli, BadOptionValuesAreNamedBeforeAnythingIsRead) {
+  const struct {
+    const char* args;
+    const char* message;
+  } cases[] = {
+      {"--method fit", "--method: must be auto, known-orientation or gravity-norm, not 'fit'"},
+      {"--temperature warm", "--temperature: must be auto, on or off, not 'warm'"},
+      {"--gravity=-9.8", "--gravity: must be a positive number, not '-9.8'"},
+      {"--gravity inf", "--gravity: must be a positive number, not 'inf'"},
+      {"--target-mg 0", "--target-mg: must be a positive number, not '0'"},
+      {"--fixture-error-deg=-1", "--fixture-error-deg: must be auto or a number >= 0, not '-1'"},
+      {"--full-scale 2:1", "--full-scale: must be G (readings pin at +-G), LOW:HIGH or none"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.args);
+    const Outcome r = run(std::string("calibrate --input missing.csv --out x.json ") + c.args);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("missing.csv"), std::string::npos) << "read before the check: " << r.err;
+  }
+  const Outcome r = run("simulate --out a.csv --mode loose");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--mode: must be fixture or free, not 'loose'"), std::string::npos) << r.err;
+  for (const char* ok : {"--temperature off", "--gravity 9.80665", "--fixture-error-deg 0.5",
+                         "--method gravity-norm", "--full-scale none"}) {
+    SCOPED_TRACE(ok);
+    const Outcome good = run(std::string("calibrate --input missing.csv --out x.json ") + ok);
+    EXPECT_NE(good.err.find("missing.csv"), std::string::npos) << "valid, so the file is read";
+  }
+}
+
 // simulate -> calibrate for each model on a fixture: every parameter within
 // 4σ of the truth (a 1-in-15000 chance per parameter if the σ are honest).
 class FixtureCalibration : public Cli, public ::testing::WithParamInterface<const char*> {};
@@ -647,7 +680,7 @@ TEST_F(Cli, PosesAtTheFullScaleAreLeftOut) {
     SCOPED_TRACE(bad);
     r = run(std::string("calibrate --input free.csv --out bad.json --full-scale ") + bad);
     EXPECT_EQ(r.code, 2) << r.err;
-    EXPECT_NE(r.err.find("--full-scale must be"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--full-scale: must be"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(path("bad.json")));
   }
 }

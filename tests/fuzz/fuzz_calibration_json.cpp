@@ -21,6 +21,7 @@
 #include "accelcal/axis1.hpp"
 #include "accelcal/axis2.hpp"
 #include "accelcal/axis3.hpp"
+#include "accelcal/impl/math.hpp"
 #include "accelcal/io/calibration_json.hpp"
 #include "accelcal/io/errors.hpp"
 #include "fuzz_check.hpp"
@@ -29,7 +30,7 @@ namespace io = accelcal::io;
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = accelcal::impl::pi<double>() / 180.0;
 
 bool same_bits(double a, double b) {
   return std::memcmp(&a, &b, sizeof a) == 0;

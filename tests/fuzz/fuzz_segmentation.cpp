@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "accelcal/calibration/segmentation.hpp"
+#include "accelcal/impl/math.hpp"
 #include "fuzz_check.hpp"
 
 namespace cal = accelcal::calibration;
@@ -125,7 +126,7 @@ void generate(Input& in, Stream& s) {
       }
       case 2: {  // a damped swing settling onto the level
         const double amp = 0.5 * in.unit();
-        const double omega = 2.0 * 3.141592653589793 * (0.5 + in.byte() / 8.0);
+        const double omega = 2.0 * accelcal::impl::pi<double>() * (0.5 + in.byte() / 8.0);
         const double damping = in.byte() / 16.0;
         const int n = 8 * (1 + in.byte());
         const double t0 = s.now;

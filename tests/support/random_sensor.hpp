@@ -8,14 +8,16 @@
 #include <cmath>
 #include <random>
 
+#include "accelcal/impl/math.hpp"
+
 namespace accelcal::test {
 
 /// A direction from the sphere, θ and φ each uniform (two draws of `u`,
 /// uniform on [0, 1), from `rng`).
 inline Eigen::Vector3d random_direction(std::mt19937_64& rng,
                                         std::uniform_real_distribution<double>& u) {
-  constexpr double kPi = 3.14159265358979323846;
-  const double th = kPi * u(rng), ph = 2 * kPi * u(rng);
+  const double th = accelcal::impl::pi<double>() * u(rng),
+               ph = 2 * accelcal::impl::pi<double>() * u(rng);
   return {std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
 }
 

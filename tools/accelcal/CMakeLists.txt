@@ -22,7 +22,8 @@ add_executable(
   progress.cpp
   recording_input.cpp
   truth.cpp
-  svg.cpp)
+  svg.cpp
+  validators.cpp)
 # build/<preset>/bin/accelcal: the path the README and the end-to-end tests use.
 set_target_properties(accelcal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(accelcal PRIVATE accelcal::core accelcal::io accelcal::simulation

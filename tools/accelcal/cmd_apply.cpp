@@ -15,6 +15,7 @@
 #include "accelcal/axis2.hpp"
 #include "accelcal/axis3.hpp"
 #include "accelcal/blob.hpp"
+#include "accelcal/impl/math.hpp"
 #include "accelcal/io/calibration_json.hpp"
 #include "accelcal/io/csv_writer.hpp"
 #include "accelcal/io/errors.hpp"
@@ -29,7 +30,7 @@
 namespace accelcal::tool {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = accelcal::impl::pi<double>() / 180.0;
 
 struct ApplyOptions {
   std::string cal;

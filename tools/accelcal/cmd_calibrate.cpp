@@ -4,7 +4,6 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -16,12 +15,14 @@
 #include <system_error>
 #include <vector>
 
+#include "accelcal/axis1.hpp"
 #include "accelcal/axis2.hpp"
 #include "accelcal/axis3.hpp"
 #include "accelcal/calibration/axis2_ellipse.hpp"
 #include "accelcal/calibration/gravity_norm.hpp"
 #include "accelcal/calibration/known_orientation.hpp"
 #include "accelcal/calibration/reading_frame.hpp"
+#include "accelcal/impl/math.hpp"
 #include "accelcal/io/calibration_json.hpp"
 #include "accelcal/io/csv_writer.hpp"
 #include "accelcal/io/output.hpp"
@@ -30,11 +31,12 @@
 #include "gravity_norm_output.hpp"
 #include "poses.hpp"
 #include "recording_input.hpp"
+#include "validators.hpp"
 
 namespace accelcal::tool {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = accelcal::impl::pi<double>() / 180.0;
 
 struct CalibrateOptions {
   std::string input;
@@ -46,7 +48,7 @@ struct CalibrateOptions {
   std::string truth;
   bool json = false;
   std::string fixture_error_deg = "auto";
-  std::string temperature = "auto";
+  calibration::TemperatureModel temperature = calibration::TemperatureModel::kAuto;
   double target_mg = 0.5;
   std::string residuals;
   std::string full_scale;
@@ -54,33 +56,19 @@ struct CalibrateOptions {
   bool faces = false;
 };
 
-// --full-scale: "G" (±G), "LOW:HIGH", or "none" (ignore the recording's).
+// --full-scale, as full_scale_text() validated it: "G" (±G), "LOW:HIGH", or
+// "none" (ignore the recording's).
 std::optional<io::FullScale> parse_full_scale(const std::string& text) {
-  const std::string help =
-      "--full-scale must be G (readings pin at +-G), LOW:HIGH or none, in the readings' unit, not "
-      "'" +
-      text + "'";
-  auto number = [&](const std::string& part) {
-    double v = 0.0;
-    const char* b = part.data();
-    const char* e = b + part.size();
-    if (b < e && *b == '+') ++b;
-    const auto r = std::from_chars(b, e, v);
-    if (b == e || r.ec != std::errc() || r.ptr != e || !std::isfinite(v))
-      throw ToolError(kExitBadInput, help);
-    return v;
-  };
   if (text == "none") return std::nullopt;
   io::FullScale fs;
   const std::size_t colon = text.find(':');
   if (colon == std::string::npos) {
-    fs.high = number(text);
+    fs.high = *parse_number(text);
     fs.low = -fs.high;
   } else {
-    fs.low = number(text.substr(0, colon));
-    fs.high = number(text.substr(colon + 1));
+    fs.low = *parse_number(text.substr(0, colon));
+    fs.high = *parse_number(text.substr(colon + 1));
   }
-  if (!(fs.low < fs.high)) throw ToolError(kExitBadInput, help);
   return fs;
 }
 
@@ -134,30 +122,15 @@ struct Outcome {
       residual;
 };
 
-calibration::TemperatureModel temperature_model(const CalibrateOptions& o) {
-  return o.temperature == "on"    ? calibration::TemperatureModel::kOn
-         : o.temperature == "off" ? calibration::TemperatureModel::kOff
-                                  : calibration::TemperatureModel::kAuto;
-}
-
-double parse_fixture_error(const std::string& s) {
-  double v = 0.0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || end != s.data() + s.size() || !(v >= 0.0) || !std::isfinite(v))
-    throw ToolError(kExitBadInput,
-                    "--fixture-error-deg must be auto or a number >= 0, not '" + s + "'");
-  return v;
-}
-
 calibration::KnownOrientationOptions known_options(const CalibrateOptions& o) {
   calibration::KnownOrientationOptions k;
   k.gravity = o.gravity;
   if (o.fixture_error_deg == "auto") {
     k.estimate_orientation_sigma = true;
   } else {
-    k.orientation_sigma_deg = parse_fixture_error(o.fixture_error_deg);
+    k.orientation_sigma_deg = *parse_number(o.fixture_error_deg);
   }
-  k.temperature = temperature_model(o);
+  k.temperature = o.temperature;
   k.target = target_of(o);
   return k;
 }
@@ -263,7 +236,7 @@ Outcome calibrate_1axis(const std::vector<PoseEstimate>& poses, const CalibrateO
   out.residual_columns = {"res_x"};
   out.residual = [f, in, g](std::size_t i, const Eigen::Vector3d& r, double temp_c) {
     const double alpha = in[i].angle + f->orientation_error[i].x();
-    const double model = f->params.a * std::cos(alpha) + f->params.b +
+    const double model = axis1_reading(f->params, alpha) +
                          f->temperature.coefficient[0] * temp_delta(f->temperature, temp_c);
     return std::vector<double>{(r.x() - model) / g};
   };
@@ -328,7 +301,7 @@ Outcome calibrate_3axis(const std::vector<PoseEstimate>& poses, const CalibrateO
     const Eigen::Vector3d u0 = in[i].ref.normalized();
     const Eigen::Vector3d u =
         rv.norm() > 0.0 ? Eigen::Vector3d(Eigen::AngleAxisd(rv.norm(), rv.normalized()) * u0) : u0;
-    Eigen::Vector3d model = f->params.M * u + f->params.b;
+    Eigen::Vector3d model = axis3_reading(f->params, u);
     if (f->temperature.fitted)
       model += f->temperature.coefficient * temp_delta(f->temperature, temp_c);
     const Eigen::Vector3d e = (r - model) / g;
@@ -386,7 +359,7 @@ Outcome calibrate_gravity_norm(const std::vector<PoseEstimate>& poses, const Cal
   calibration::GravityNormOptions options;
   options.gravity = o.gravity;
   options.target = target_of(o);
-  options.temperature = temperature_model(o);
+  options.temperature = o.temperature;
   calibration::GravityNormDiagnostics diag;
   const Result<calibration::GravityNormResult> fit =
       calibration::calibrate_gravity_norm(obs, options, &diag);
@@ -545,14 +518,6 @@ void write_residuals(const std::string& path, const io::Recording& rec,
 }
 
 int run_calibrate(const CalibrateOptions& o) {
-  if (!(o.gravity > 0.0) || !std::isfinite(o.gravity))
-    throw ToolError(kExitBadInput, "--gravity must be a positive number");
-  if (o.fixture_error_deg != "auto") (void)parse_fixture_error(o.fixture_error_deg);
-  if (!(o.target_mg > 0.0) || !std::isfinite(o.target_mg))
-    throw ToolError(kExitBadInput, "--target-mg must be a positive number");
-  if (o.temperature != "auto" && o.temperature != "on" && o.temperature != "off")
-    throw ToolError(kExitBadInput,
-                    "--temperature must be auto, on or off, not '" + o.temperature + "'");
   const std::optional<io::FullScale> full_scale =
       o.full_scale.empty() ? std::nullopt : parse_full_scale(o.full_scale);
   io::Recording rec = read_input_recording(o.input, "calibrate", o.in);
@@ -572,10 +537,6 @@ int run_calibrate(const CalibrateOptions& o) {
     method = "known-orientation";
   }
   if (method == "auto") method = fixture ? "known-orientation" : "gravity-norm";
-  if (method != "known-orientation" && method != "gravity-norm")
-    throw ToolError(
-        kExitBadInput,
-        "--method must be auto, known-orientation or gravity-norm, not '" + method + "'");
   if (method == "gravity-norm" && rec.axes() == 1) {
     throw ToolError(kExitUndetermined,
                     rec.source +
@@ -764,11 +725,13 @@ Subcommand register_calibrate(CLI::App& parent) {
   app->add_option("--method", o->method,
                   "auto (known orientations when the recording has angle_deg, phi_deg or ref_* "
                   "columns), known-orientation, gravity-norm")
+      ->check(one_of({"auto", "known-orientation", "gravity-norm"}))
       ->capture_default_str();
   app->add_option("--gravity", o->gravity,
                   "local gravity magnitude in the readings' unit (1 for g, 9.80665 for m/s^2), "
                   "recorded in the calibration; no result depends on it: every fit solves in "
                   "the poses' own frame, so raw counts with any offset need no conversion")
+      ->check(positive_number())
       ->capture_default_str();
   app->add_option("--unit", o->unit, "unit of the readings, recorded in the calibration")
       ->capture_default_str();
@@ -781,17 +744,24 @@ Subcommand register_calibrate(CLI::App& parent) {
                   "known-orientation: 1 sigma of each pose's orientation error (an imprecise "
                   "fixture), fitted per pose under that prior; 0 = exact fixture; auto = exact "
                   "unless the poses scatter beyond their noise, then estimated from the data")
+      ->check(word_or_non_negative("auto"))
       ->capture_default_str();
   app->add_option("--temperature", o->temperature,
                   "bias temperature coefficients: auto (when temp_c spans >= 10 C), on, off")
-      ->capture_default_str();
+      ->transform(
+          to_enum<calibration::TemperatureModel>({{"auto", calibration::TemperatureModel::kAuto},
+                                                  {"on", calibration::TemperatureModel::kOn},
+                                                  {"off", calibration::TemperatureModel::kOff}}))
+      ->default_str("auto");
   app->add_option("--target-mg", o->target_mg,
                   "the 1 sigma aimed at (mg of bias, 1e-3 of scale, mrad of angle), for the "
                   "estimate of how many more poses are needed")
+      ->check(positive_number())
       ->capture_default_str();
   app->add_option("--full-scale", o->full_scale,
                   "where the readings pin (G for +-G, LOW:HIGH, or none), in their unit; poses "
-                  "at it are not used. Default: the recording's '# full-scale:' comment");
+                  "at it are not used. Default: the recording's '# full-scale:' comment")
+      ->check(full_scale_text());
   app->add_flag("--faces", o->faces,
                 "3-axis: the poses are the board's faces (each axis up and down, as PX4 and "
                 "ArduPilot ask for): calibrate all twelve parameters by known orientations, "

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "accelcal/axis2.hpp"
+#include "accelcal/impl/math.hpp"
 #include "accelcal/io/calibration_json.hpp"
 #include "accelcal/io/errors.hpp"
 #include "accelcal/io/output.hpp"
@@ -26,7 +27,7 @@
 namespace accelcal::tool {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = accelcal::impl::pi<double>() / 180.0;
 constexpr std::size_t kBuckets = 1200;  // per plotted trace: ~2400 points at most
 
 struct ReportOptions {

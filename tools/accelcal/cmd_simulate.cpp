@@ -8,12 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "accelcal/impl/math.hpp"
 #include "accelcal/io/calibration_json.hpp"
 #include "accelcal/io/csv_writer.hpp"
 #include "accelcal/io/output.hpp"
 #include "accelcal/simulation/virtual_accelerometer.hpp"
 #include "command.hpp"
 #include "truth.hpp"
+#include "validators.hpp"
 
 namespace accelcal::tool {
 namespace {
@@ -37,8 +39,6 @@ struct SimulateOptions {
   sim::MotionModel motion;
   bool no_pose_column = false;
 };
-
-constexpr double kPi = 3.14159265358979323846;
 
 std::vector<Eigen::Vector3d> nominal_orientations(const SimulateOptions& o, int axes,
                                                   std::mt19937_64& rng,
@@ -76,14 +76,7 @@ std::vector<Eigen::Vector3d> nominal_orientations(const SimulateOptions& o, int 
 }
 
 int run_simulate(const SimulateOptions& o) {
-  const sim::Preset* preset = sim::find_preset(o.preset);
-  if (preset == nullptr) {
-    std::string names;
-    for (const auto& p : sim::presets()) names += (names.empty() ? "" : ", ") + p.name;
-    throw ToolError(kExitBadInput, "unknown preset '" + o.preset + "' (presets: " + names + ")");
-  }
-  if (o.mode != "fixture" && o.mode != "free")
-    throw ToolError(kExitBadInput, "--mode must be 'fixture' or 'free', not '" + o.mode + "'");
+  const sim::Preset* preset = sim::find_preset(o.preset);  // validated by --preset
   if (o.out == "-" && o.truth.empty())
     throw ToolError(kExitBadInput, "--out - (stdout) needs --truth PATH for the true parameters");
 
@@ -152,8 +145,11 @@ int run_simulate(const SimulateOptions& o) {
       const std::size_t k = static_cast<std::size_t>(s.pose >= 0 ? s.pose : 0);
       // Carried samples carry the known value of the pose being approached.
       const Eigen::Vector3d& ref = s.nominal;
-      if (axes == 1) row.angle_deg = s.pose >= 0 ? angles[k] : std::acos(ref.x()) * 180.0 / kPi;
-      if (axes == 2) row.phi_deg = std::atan2(-ref.x(), ref.z()) * 180.0 / kPi;
+      if (axes == 1)
+        row.angle_deg =
+            s.pose >= 0 ? angles[k] : std::acos(ref.x()) * 180.0 / accelcal::impl::pi<double>();
+      if (axes == 2)
+        row.phi_deg = std::atan2(-ref.x(), ref.z()) * 180.0 / accelcal::impl::pi<double>();
       row.ref_x = ref.x();
       row.ref_y = ref.y();
       row.ref_z = ref.z();
@@ -197,11 +193,18 @@ Subcommand register_simulate(CLI::App& parent) {
                   "true parameters as a calibration JSON (default: beside --out, "
                   "REC.truth.json)");
   std::string preset_help = "sensor preset:";
-  for (const auto& p : sim::presets()) preset_help += "\n  " + p.name + ": " + p.description;
-  app->add_option("--preset", o->preset, preset_help)->capture_default_str();
+  std::vector<std::string> preset_names;
+  for (const auto& p : sim::presets()) {
+    preset_help += "\n  " + p.name + ": " + p.description;
+    preset_names.push_back(p.name);
+  }
+  app->add_option("--preset", o->preset, preset_help)
+      ->check(one_of(preset_names))
+      ->capture_default_str();
   app->add_option("--mode", o->mode,
                   "fixture: known angles/orientations written as angle_deg, phi_deg or ref_* "
                   "columns; free: orientations unknown, as by hand")
+      ->check(one_of({"fixture", "free"}))
       ->capture_default_str();
   app->add_option("--seed", o->seed, "random seed: the same seed gives the same recording")
       ->capture_default_str();

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "accelcal/calibration/gravity_norm.hpp"
-#include "accelcal/calibration/solver.hpp"
+#include "accelcal/calibration/robust_fit.hpp"
 #include "accelcal/io/calibration_json.hpp"
 
 namespace accelcal::tool {

@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <vector>
 
+#include "accelcal/calibration/util.hpp"
+#include "accelcal/impl/math.hpp"
+
 namespace accelcal::tool {
 namespace {
 
@@ -18,15 +21,6 @@ std::vector<std::string> axes_up(const Eigen::Vector3d& u) {
     out.push_back(std::string(u[i] > 0 ? "+" : "-") + names[i]);
   }
   return out;
-}
-
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (i > 0) s += i + 1 == v.size() ? " and " : ", ";
-    s += v[i];
-  }
-  return s;
 }
 
 std::string opposite(const std::string& axis) {
@@ -43,10 +37,10 @@ std::string placement_instruction(int number, const calibration::OrientationCand
     words = "Lay the board so its " + up[0] + " axis points straight up (" + opposite(up[0]) +
             " to the floor).";
   } else if (up.size() == 2) {
-    words = "Rest the board on an edge, tilted 45 degrees, so " + join(up) +
-            " point up equally (lean it against a box).";
+    words = "Rest the board on an edge, tilted 45 degrees, so " +
+            calibration::join(up, ", ", " and ") + " point up equally (lean it against a box).";
   } else {
-    words = "Stand the board on a corner so " + join(up) +
+    words = "Stand the board on a corner so " + calibration::join(up, ", ", " and ") +
             " all point up equally (prop it in the corner of a box).";
   }
   std::string s = "Pose " + std::to_string(number) + ": " + c.name + "\n  " + words + "\n";
@@ -69,7 +63,7 @@ std::string live_reading(const Eigen::Vector3d& reading, const Eigen::Vector3d& 
   const double n = reading.norm();
   const double off = n > 0.0
                          ? std::acos(std::clamp(reading.dot(target.normalized()) / n, -1.0, 1.0)) *
-                               180.0 / 3.14159265358979323846
+                               180.0 / accelcal::impl::pi<double>()
                          : 180.0;
   char line[96];
   std::snprintf(line, sizeof line, "now x %+.2f y %+.2f z %+.2f g, %.0f deg off", reading.x(),

@@ -4,7 +4,7 @@
 #include <exception>
 #include <iostream>
 
-#include "accelcal/calibration/solver.hpp"
+#include "accelcal/calibration/robust_fit.hpp"
 #include "accelcal/io/errors.hpp"
 #include "accelcal/version.hpp"
 #include "command.hpp"

@@ -3,10 +3,12 @@
 
 #include <cmath>
 
+#include "accelcal/impl/math.hpp"
+
 namespace accelcal::tool {
 
 io::CalibrationFile truth_from_sensor(const simulation::SensorModel& sensor) {
-  constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+  constexpr double kRadToDeg = 180.0 / accelcal::impl::pi<double>();
   io::CalibrationFile cal;
   cal.axes = sensor.axes;
   cal.method = "truth";

@@ -6,7 +6,8 @@ accelcal_add_host_library(
   SOURCES transient_fit.cpp
           creep_fit.cpp
           segmentation.cpp
-          solver.cpp
+          robust_fit.cpp
+          util.cpp
           reading_frame.cpp
           gravity_norm.cpp
           known_orientation.cpp
@@ -16,7 +17,8 @@ accelcal_add_host_library(
   HEADERS transient_fit.hpp
           creep_fit.hpp
           segmentation.hpp
-          solver.hpp
+          robust_fit.hpp
+          util.hpp
           reading_frame.hpp
           gravity_norm.hpp
           known_orientation.hpp

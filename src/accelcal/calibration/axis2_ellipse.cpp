@@ -2,8 +2,10 @@
 #include "accelcal/calibration/axis2_ellipse.hpp"
 
 #include "accelcal/calibration/reading_frame.hpp"
+#include "accelcal/calibration/util.hpp"
 
 #include "accelcal/calibration/impl/ceres_solve.hpp"
+#include "accelcal/impl/math.hpp"
 
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
@@ -21,21 +23,20 @@
 namespace accelcal::calibration {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = 180.0 / kPi;
+constexpr double kDeg = 180.0 / accelcal::impl::pi<double>();
 constexpr int kP = 5;
 constexpr std::size_t kMinPoses = 5;
 // Below a quarter of the circle the ellipse's curvature is barely seen: the
 // semi-axes and tilt trade off against the centre (arcs of 40–60° gave
 // errors of 10–1000σ with a σ that looked fine).
-constexpr double kMinSpread = kPi / 2.0;
+constexpr double kMinSpread = accelcal::impl::pi<double>() / 2.0;
 // At least five distinct places on the circle, poses closer than kPlace
 // counting once: a tight cluster fixes a point of the ellipse and only weakly
 // its tangent, so four clusters (the four-position habit) leave the ellipse
 // free along the pencil of conics through four points, where the linearised
 // covariance is not to be trusted (errors of 10–20σ were seen).
 constexpr std::size_t kMinPlaces = 5;
-constexpr double kPlace = 15.0 * kPi / 180.0;
+constexpr double kPlace = 15.0 * accelcal::impl::pi<double>() / 180.0;
 // Refuse when a parameter's σ would exceed this many times the pose noise
 // / √poses (see dilution()). 12 poses at random all round the circle give
 // 2.5–16, within a half circle 10–460, within a third 55–3600.
@@ -70,8 +71,8 @@ struct Pose {
 };
 
 double wrap_angle(double a) {
-  a = std::remainder(a, 2.0 * kPi);
-  return a <= -kPi ? a + 2.0 * kPi : a;
+  a = std::remainder(a, 2.0 * accelcal::impl::pi<double>());
+  return a <= -accelcal::impl::pi<double>() ? a + 2.0 * accelcal::impl::pi<double>() : a;
 }
 
 // Weighted residuals of one pose at table angle phi, and their derivative in phi.
@@ -115,7 +116,8 @@ double nearest_phi(const Params& p, const Pose& o, double guess) {
   };
   consider(inverse_phi(p, o, nullptr));
   constexpr int kScan = 72;
-  for (int k = 0; k < kScan; ++k) consider(2.0 * kPi * k / kScan - kPi);
+  for (int k = 0; k < kScan; ++k)
+    consider(2.0 * accelcal::impl::pi<double>() * k / kScan - accelcal::impl::pi<double>());
   double phi = best;
   for (int it = 0; it < 100; ++it) {
     double r[2], dr[2];
@@ -290,7 +292,7 @@ bool lmeds_start(const std::vector<Pose>& o, Params* best, double* best_score) {
 // angles; `first` is the angle after that gap (the start of the covered arc).
 double spread_of(std::vector<double> phi, double* first) {
   std::sort(phi.begin(), phi.end());
-  double gap = 2.0 * kPi - (phi.back() - phi.front());
+  double gap = 2.0 * accelcal::impl::pi<double>() - (phi.back() - phi.front());
   *first = phi.front();
   for (std::size_t i = 1; i < phi.size(); ++i) {
     if (phi[i] - phi[i - 1] > gap) {
@@ -298,7 +300,7 @@ double spread_of(std::vector<double> phi, double* first) {
       *first = phi[i];
     }
   }
-  return 2.0 * kPi - gap;
+  return 2.0 * accelcal::impl::pi<double>() - gap;
 }
 
 // The largest number of poses at least kPlace apart (greedy along the circle
@@ -312,9 +314,9 @@ std::size_t places_of(std::vector<double> phi) {
     double last = phi[s];
     for (std::size_t k = 1; k < n; ++k) {
       const std::size_t j = (s + k) % n;
-      const double f = phi[j] + (j < s ? 2.0 * kPi : 0.0);
+      const double f = phi[j] + (j < s ? 2.0 * accelcal::impl::pi<double>() : 0.0);
       // Also kPlace short of the first pose, going round.
-      if (f - last >= kPlace && phi[s] + 2.0 * kPi - f >= kPlace) {
+      if (f - last >= kPlace && phi[s] + 2.0 * accelcal::impl::pi<double>() - f >= kPlace) {
         ++count;
         last = f;
       }
@@ -331,7 +333,7 @@ std::vector<int> suggested_angles(std::vector<double> phi, int count) {
   std::vector<int> out;
   for (int k = 0; k < count; ++k) {
     std::sort(phi.begin(), phi.end());
-    double gap = 2.0 * kPi - (phi.back() - phi.front());
+    double gap = 2.0 * accelcal::impl::pi<double>() - (phi.back() - phi.front());
     double mid = phi.back() + 0.5 * gap;
     for (std::size_t i = 1; i < phi.size(); ++i) {
       if (phi[i] - phi[i - 1] > gap) {
@@ -592,18 +594,18 @@ void canonicalise(Params* p, std::vector<double>* phi, Vec5* sign) {
     p->v[2] = -p->v[2];
     (*sign)[0] = -(*sign)[0];
     (*sign)[2] = -(*sign)[2];
-    for (double& f : *phi) f += kPi;
+    for (double& f : *phi) f += accelcal::impl::pi<double>();
   }
   if (p->v[2] < 0.0) {  // a_z·cos(φ + β) = −a_z·cos(φ + β + π)
     p->v[2] = -p->v[2];
     (*sign)[2] = -(*sign)[2];
-    p->v[4] += kPi;
+    p->v[4] += accelcal::impl::pi<double>();
   }
   p->v[4] = wrap_angle(p->v[4]);
   if (std::cos(p->v[4]) < 0.0) {  // the mirror-image turn: (φ, β) → (π − φ, π − β)
-    p->v[4] = wrap_angle(kPi - p->v[4]);
+    p->v[4] = wrap_angle(accelcal::impl::pi<double>() - p->v[4]);
     (*sign)[4] = -(*sign)[4];
-    for (double& f : *phi) f = kPi - f;
+    for (double& f : *phi) f = accelcal::impl::pi<double>() - f;
   }
   for (double& f : *phi) f = wrap_angle(f);
 }

@@ -49,7 +49,7 @@
 #include <vector>
 
 #include "accelcal/axis2.hpp"
-#include "accelcal/calibration/solver.hpp"
+#include "accelcal/calibration/robust_fit.hpp"
 #include "accelcal/result.hpp"
 #include "accelcal/status.hpp"
 

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "accelcal/calibration/solver.hpp"
+#include "accelcal/calibration/robust_fit.hpp"
 #include "accelcal/status.hpp"
 
 namespace accelcal::calibration {

@@ -4,6 +4,8 @@
 #include "accelcal/calibration/impl/ceres_solve.hpp"
 #include "accelcal/calibration/pose_guidance.hpp"
 #include "accelcal/calibration/reading_frame.hpp"
+#include "accelcal/calibration/util.hpp"
+#include "accelcal/impl/math.hpp"
 
 #include <ceres/ceres.h>
 #include <ceres/jet.h>
@@ -25,7 +27,6 @@ const std::array<const char*, kGravityNormParams> kGravityNormParamNames = {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kP = 9;
 using Vec9 = Eigen::Matrix<double, 9, 1>;
 using Mat9 = Eigen::Matrix<double, 9, 9>;
@@ -361,15 +362,6 @@ void plan(const Params& p, const Eigen::MatrixXd& info_unit, double sigma,
   diag->poses_to_target = poses_to_target(info, blocks, g, t, 100);
 }
 
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (i > 0) s += ", ";
-    s += v[i];
-  }
-  return s;
-}
-
 // Fills the diagnostics at p from the poses r; true when every parameter is
 // determined (dilution ≤ max_dilution and ≥ 9 poses). Orientations to add are
 // suggested on a refusal, and on success when asked.
@@ -436,9 +428,9 @@ bool diagnose(const Params& p, const std::vector<Eigen::Vector3d>& r, double sig
     // A circle (great or small) is planar: the scatter has no third dimension.
     if (ev[0] < 1e-4 * ev[2]) {
       layout = "the poses lie on one circle (rotations about one axis)";
-    } else if (max_angle < kPi / 3.0) {
+    } else if (max_angle < accelcal::impl::pi<double>() / 3.0) {
       std::snprintf(buf, sizeof buf, "the poses are bunched within %.0f deg of one direction",
-                    max_angle * 180.0 / kPi);
+                    max_angle * 180.0 / accelcal::impl::pi<double>());
       layout = buf;
     } else {
       layout = "the poses do not determine every parameter";

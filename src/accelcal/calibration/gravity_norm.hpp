@@ -41,7 +41,7 @@
 
 #include "accelcal/axis3.hpp"
 #include "accelcal/calibration/pose_guidance.hpp"
-#include "accelcal/calibration/solver.hpp"
+#include "accelcal/calibration/robust_fit.hpp"
 #include "accelcal/result.hpp"
 #include "accelcal/status.hpp"
 

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "accelcal/calibration/guided_session.hpp"
+#include "accelcal/calibration/util.hpp"
+#include "accelcal/impl/math.hpp"
 
 #include <Eigen/Dense>
 
@@ -13,7 +15,6 @@
 namespace accelcal::calibration {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Samples kept while waiting for a pose: the carrying, the swing, the rest.
 constexpr double kBufferSeconds = 20.0;
 // The longest window a pose is fitted over, s (the swing is long gone).
@@ -34,13 +35,7 @@ Eigen::MatrixXd nominal_row(const Eigen::Vector3d& u) {
 
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const double c = std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0);
-  return std::acos(c) * 180.0 / kPi;
-}
-
-double median_of(std::vector<double> v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
+  return std::acos(c) * 180.0 / accelcal::impl::pi<double>();
 }
 
 // Per axis, the white noise of the samples from `from` on, from second
@@ -58,7 +53,7 @@ Eigen::Vector3d white_noise(const std::vector<Eigen::Vector3d>& x, std::size_t f
       d.push_back(std::abs(x[i + 1][a] - 2.0 * x[i][a] + x[i - 1][a]));
       sum2 += d.back() * d.back();
     }
-    double s = 1.4826 * median_of(d);
+    double s = 1.4826 * median(d);
     if (!(s > 0.0)) s = std::sqrt(sum2 / static_cast<double>(d.size()));
     w[a] = std::max(w[a], s / std::sqrt(6.0));
   }
@@ -90,7 +85,7 @@ std::vector<char> glitches(const std::vector<Eigen::Vector3d>& x, std::size_t fr
 bool norm_steady(const std::vector<Eigen::Vector3d>& x, std::size_t from, double gravity) {
   std::vector<double> norms;
   for (std::size_t i = from; i < x.size(); ++i) norms.push_back(x[i].norm());
-  const double mid = median_of(norms);
+  const double mid = median(norms);
   const double limit = std::max(0.03 * gravity, 8.0 * white_noise(x, from, gravity).maxCoeff());
   const auto far = std::count_if(norms.begin(), norms.end(),
                                  [&](double v) { return std::abs(v - mid) > limit; });

@@ -20,12 +20,13 @@
 #include "accelcal/axis2_calibration.hpp"
 #include "accelcal/axis3_calibration.hpp"
 #include "accelcal/calibration/impl/ceres_solve.hpp"
+#include "accelcal/calibration/util.hpp"
+#include "accelcal/impl/math.hpp"
 
 namespace accelcal::calibration {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+constexpr double kDeg = accelcal::impl::pi<double>() / 180.0;
 
 // One pose as the engine sees it, in units of gravity: up to three channels
 // and the fixture's known value (an angle, or the ideal reading u).
@@ -47,8 +48,7 @@ struct Model1 {
   static constexpr int kD = 1, kP = 2, kK = 1;
   template <typename T>
   static void predict(const T* p, const T* nu, const double* known, T* out) {
-    using std::cos;
-    out[0] = p[0] * cos(T(known[0]) + nu[0]) + p[1];
+    out[0] = axis1_reading(Axis1Params<T>{p[0], p[1]}, T(known[0]) + nu[0]);
   }
   static std::vector<std::string> names() { return {"a", "b"}; }
   static Kind kind(int j) { return j == 0 ? Kind::kScale : Kind::kBias; }
@@ -86,11 +86,10 @@ struct Model2 {
   static constexpr int kD = 2, kP = 6, kK = 1;
   template <typename T>
   static void predict(const T* p, const T* nu, const double* known, T* out) {
-    using std::cos;
-    using std::sin;
-    const T phi = T(known[0]) + nu[0];
-    out[0] = -p[0] * sin(phi + p[2]) + p[1];
-    out[1] = p[3] * cos(phi + p[5]) + p[4];
+    const Axis2Params<T> params{p[0], p[1], p[2], p[3], p[4], p[5]};
+    const Axis2Reading<T> r = axis2_reading(params, T(known[0]) + nu[0]);
+    out[0] = r.x;
+    out[1] = r.z;
   }
   static std::vector<std::string> names() { return {"a_x", "b_x", "alpha", "a_z", "b_z", "beta"}; }
   static Kind kind(int j) {
@@ -135,11 +134,12 @@ struct Model3 {
   template <typename T>
   static void predict(const T* p, const T* nu, const double* known, T* out) {
     const T u[3] = {T(known[0]), T(known[1]), T(known[2])};
-    T v[3];
-    ceres::AngleAxisRotatePoint(nu, u, v);
-    for (int i = 0; i < 3; ++i) {
-      out[i] = p[3 * i] * v[0] + p[3 * i + 1] * v[1] + p[3 * i + 2] * v[2] + p[9 + i];
-    }
+    Vector3<T> v;
+    ceres::AngleAxisRotatePoint(nu, u, v.data());
+    const Axis3Params<T> params{Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>>(p),
+                                Eigen::Map<const Vector3<T>>(p + 9)};
+    Eigen::Map<Vector3<T>> result(out);
+    result = axis3_reading(params, v);
   }
   static std::vector<std::string> names() {
     return {"M_xx", "M_xy", "M_xz", "M_yx", "M_yy", "M_yz",
@@ -317,12 +317,6 @@ Eigen::MatrixXd information(const double* p, const std::vector<PoseData>& d,
     a.noalias() += j.transpose() * j;
   }
   return a;
-}
-
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i > 0 ? ", " : "") + v[i];
-  return s;
 }
 
 template <class Model>
@@ -880,7 +874,7 @@ Result<Axis2KnownResult> calibrate_axis2_known(const std::vector<KnownPose2>& po
   Axis2KnownResult r;
   static_cast<KnownOrientationFit&>(r) = std::move(e->fit);
   r.temperature.reference_c = t_ref;
-  const auto wrap = [](double a) { return std::remainder(a, 2.0 * kPi); };
+  const auto wrap = [](double a) { return std::remainder(a, 2.0 * accelcal::impl::pi<double>()); };
   r.params = {e->p[0], e->p[1] + frame.centre.x(), wrap(e->p[2]),
               e->p[3], e->p[4] + frame.centre.z(), wrap(e->p[5])};
   r.sigma = {sigma_of(r.covariance, 0), sigma_of(r.covariance, 1), sigma_of(r.covariance, 2),

@@ -36,7 +36,7 @@
 #include "accelcal/axis2.hpp"
 #include "accelcal/axis3.hpp"
 #include "accelcal/calibration/pose_guidance.hpp"
-#include "accelcal/calibration/solver.hpp"
+#include "accelcal/calibration/robust_fit.hpp"
 #include "accelcal/result.hpp"
 
 namespace accelcal::calibration {

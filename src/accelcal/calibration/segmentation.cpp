@@ -10,22 +10,13 @@
 #include <utility>
 
 #include "accelcal/calibration/creep_fit.hpp"
+#include "accelcal/calibration/util.hpp"
 #include "accelcal/static_detector.hpp"
 
 namespace accelcal::calibration {
 namespace {
 
 using Interval = std::pair<std::size_t, std::size_t>;  // first, last sample
-
-double median_of(std::vector<double> v) {
-  const std::size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  double m = v[mid];
-  if (v.size() % 2 == 0) {
-    m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
-  }
-  return m;
-}
 
 std::size_t index_at_or_after(const Eigen::VectorXd& t, double when) {
   const double* p = std::lower_bound(t.data(), t.data() + t.size(), when);
@@ -54,7 +45,7 @@ double lattice_step(const Eigen::VectorXd& v) {
       if (m >= 1.0 && std::abs(g / candidate - m) <= 0.05) ++on;
       if (m == 1.0 && std::abs(g / candidate - 1.0) <= 0.05) unit.push_back(g);
     }
-    if (10 * on >= 9 * gaps.size() && !unit.empty()) return median_of(std::move(unit));
+    if (10 * on >= 9 * gaps.size() && !unit.empty()) return median(std::move(unit));
     const auto next = std::upper_bound(sorted.begin(), sorted.end(), 1.5 * candidate);
     if (next == sorted.end()) break;
     candidate = *next;
@@ -156,8 +147,8 @@ double white_noise(const std::vector<double>& d, double step) {
   for (double e : d) {
     if (e > 0.0) nonzero.push_back(e);
   }
-  if (3 * nonzero.size() >= 2 * d.size()) return 1.4826 / std::sqrt(2.0) * median_of(d);
-  if (10 * nonzero.size() >= d.size()) return 1.4826 / std::sqrt(2.0) * median_of(nonzero);
+  if (3 * nonzero.size() >= 2 * d.size()) return 1.4826 / std::sqrt(2.0) * median(d);
+  if (10 * nonzero.size() >= d.size()) return 1.4826 / std::sqrt(2.0) * median(nonzero);
   if (step > 0.0 || nonzero.empty()) return step;
   return *std::min_element(nonzero.begin(), nonzero.end());
 }
@@ -359,9 +350,9 @@ double pooled_variance(const Eigen::MatrixXd& x, const Interval& iv, const Eigen
   std::vector<double> v(static_cast<std::size_t>(b - a + 1));
   for (Eigen::Index c = 0; c < x.cols(); ++c) {
     for (Eigen::Index i = a; i <= b; ++i) v[static_cast<std::size_t>(i - a)] = x(i, c);
-    const double med = median_of(v);
+    const double med = median(v);
     for (double& e : v) e = std::abs(e - med);
-    const double sd = 1.4826 * median_of(v);
+    const double sd = 1.4826 * median(v);
     sum += std::max(sd * sd, step[c] * step[c] / 12.0);
   }
   return sum;
@@ -381,7 +372,7 @@ Status detect_between(const Eigen::VectorXd& t, const Eigen::MatrixXd& x,
   if (found.empty()) return Status::Ok();
   std::vector<double> v;
   for (const Interval& iv : found) v.push_back(pooled_variance(x, iv, step));
-  const double typical = median_of(v);
+  const double typical = median(v);
   std::vector<Interval> out;
   std::size_t from = 0;
   for (std::size_t p = 0; p <= found.size(); ++p) {
@@ -570,7 +561,7 @@ ReadingScale estimate_reading_scale(const Eigen::Ref<const Eigen::MatrixXd>& all
   rs.step.resize(k);
   for (Eigen::Index a = 0; a < k; ++a) {
     const Eigen::VectorXd v = readings.col(a);
-    rs.centre[a] = median_of(std::vector<double>(v.data(), v.data() + v.size()));
+    rs.centre[a] = median(std::vector<double>(v.data(), v.data() + v.size()));
     rs.step[a] = lattice_step(v);
   }
   std::vector<double> dist(static_cast<std::size_t>(readings.rows()));
@@ -578,7 +569,7 @@ ReadingScale estimate_reading_scale(const Eigen::Ref<const Eigen::MatrixXd>& all
     dist[static_cast<std::size_t>(i)] = (readings.row(i).transpose() - rs.centre).norm();
   }
   const double far = *std::max_element(dist.begin(), dist.end());
-  rs.scale = median_of(std::move(dist));
+  rs.scale = median(std::move(dist));
   if (!(rs.scale > 0.0)) rs.scale = far > 0.0 ? far : 1.0;
   return rs;
 }
@@ -612,7 +603,7 @@ Result<std::vector<RecordedPose>> segment_recording(
       options.reading_scale ? *options.reading_scale : estimate_reading_scale(readings);
   const bool clipping = std::isfinite(options.clip_low) || std::isfinite(options.clip_high);
   if (clipping) {
-    rs.centre.setConstant(median_of(std::vector<double>(rs.centre.data(), rs.centre.data() + k)));
+    rs.centre.setConstant(median(std::vector<double>(rs.centre.data(), rs.centre.data() + k)));
   }
   Eigen::MatrixXd x = (readings.rowwise() - rs.centre.transpose()) / rs.scale;
   if (!x.allFinite() || !std::isfinite(rs.scale)) {
@@ -646,7 +637,7 @@ Result<std::vector<RecordedPose>> segment_recording(
     return s;
 
   // The detector's window variance of a dying swing depends on its phase
-  // (flat at a peak, steep at a zero crossing, about 5:1 over 25 samples),
+  // (flat at a peak, steep at a zero crossing, about 5:1 over a window),
   // more than its enter/leave hysteresis (2:1): a pose can begin at a peak
   // of the swing's tail and end at the next crossing, and the detector then
   // begins it again from a window that reaches back into the piece it just
@@ -655,7 +646,7 @@ Result<std::vector<RecordedPose>> segment_recording(
   // than a window apart and whose means agree within a degree, so that the
   // pose is reported once and its swing is fitted over its whole settling.
   {
-    constexpr Eigen::Index kWindow = 25;  // StaticDetector's default window
+    constexpr Eigen::Index kWindow = StaticDetector<double, 1>::window;
     auto mean_of = [&](const Interval& iv) -> Eigen::VectorXd {
       const auto a = static_cast<Eigen::Index>(iv.first);
       const auto b = static_cast<Eigen::Index>(iv.second);
@@ -663,7 +654,7 @@ Result<std::vector<RecordedPose>> segment_recording(
       for (Eigen::Index c = 0; c < k; ++c) {
         std::vector<double> v(static_cast<std::size_t>(b - a + 1));
         for (Eigen::Index i = a; i <= b; ++i) v[static_cast<std::size_t>(i - a)] = x(i, c);
-        m[c] = median_of(std::move(v));
+        m[c] = median(std::move(v));
       }
       return m;
     };
@@ -712,8 +703,8 @@ Result<std::vector<RecordedPose>> segment_recording(
         }
       }
       // Two poses: one that begins inside the previous one starts after
-      // it, so that no sample is counted in both (found by fuzz_segmentation),
-      // and is dropped if that leaves it shorter than a pose may be.
+      // it, so that no sample is counted in both, and is dropped if that leaves it shorter than a
+      // pose may be.
       if (!merged.empty() && iv.first <= merged.back().second) {
         iv.first = merged.back().second + 1;
         if (iv.first >= iv.second ||
@@ -754,7 +745,7 @@ Result<std::vector<RecordedPose>> segment_recording(
         for (Eigen::Index i = 1; i < len; ++i) {
           d[static_cast<std::size_t>(i - 1)] = std::abs(x(i0 + i, a) - x(i0 + i - 1, a));
         }
-        med[a] = median_of(v);
+        med[a] = median(v);
         white[a] = white_noise(d, step[a]);
       }
     }

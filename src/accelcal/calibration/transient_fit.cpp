@@ -2,6 +2,8 @@
 #include "accelcal/calibration/transient_fit.hpp"
 
 #include "accelcal/calibration/impl/ceres_solve.hpp"
+#include "accelcal/calibration/util.hpp"
+#include "accelcal/impl/math.hpp"
 
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
@@ -17,18 +19,6 @@
 
 namespace accelcal::calibration {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-double median_of(std::vector<double> v) {
-  const std::size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  double m = v[mid];
-  if (v.size() % 2 == 0) {
-    m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
-  }
-  return m;
-}
 
 // --- Variable projection ------------------------------------------------------
 // For fixed (σ, ω) every axis is linear in (offset, c_s, c_c):
@@ -133,7 +123,7 @@ std::vector<double> spectral_peaks(const Eigen::VectorXd& tau, const Eigen::Matr
   for (Eigen::Index i = 1; i < n; ++i) {
     if (tau[i] > tau[i - 1]) dts.push_back(tau[i] - tau[i - 1]);
   }
-  double dt = dts.empty() ? span / static_cast<double>(n - 1) : median_of(dts);
+  double dt = dts.empty() ? span / static_cast<double>(n - 1) : median(dts);
   constexpr double kMaxUniform = 65536.0;
   if (span / dt + 1.0 > kMaxUniform) dt = span / (kMaxUniform - 1.0);
   const auto nu = static_cast<std::size_t>(std::floor(span / dt)) + 1;
@@ -157,10 +147,10 @@ std::vector<double> spectral_peaks(const Eigen::VectorXd& tau, const Eigen::Matr
     fft.fwd(spec, buf);
     for (std::size_t k = 0; k < power.size(); ++k) power[k] += std::norm(spec[k]);
   }
-  const double dw = 2.0 * kPi / (static_cast<double>(nfft) * dt);
+  const double dw = 2.0 * accelcal::impl::pi<double>() / (static_cast<double>(nfft) * dt);
   *bin_width = dw;
   // Below ~¾ of a cycle over the record a "frequency" is just a trend.
-  const double w_min = 2.0 * kPi * 0.75 / span;
+  const double w_min = 2.0 * accelcal::impl::pi<double>() * 0.75 / span;
   std::vector<std::pair<double, double>> peaks;  // (power, omega)
   for (std::size_t k = 1; k + 1 < power.size(); ++k) {
     const double w = static_cast<double>(k) * dw;
@@ -359,9 +349,9 @@ Result<RobustMean> robust_mean(const Eigen::Ref<const Eigen::VectorXd>& x, doubl
   if (!x.allFinite()) return Status(StatusCode::kInvalidArgument, "robust mean: non-finite sample");
   if (!(clip_k > 0.0)) return Status(StatusCode::kInvalidArgument, "robust mean: clip_k <= 0");
   std::vector<double> v(x.data(), x.data() + x.size());
-  const double med = median_of(v);
+  const double med = median(v);
   for (double& e : v) e = std::abs(e - med);
-  const double scale = 1.4826 * median_of(v);
+  const double scale = 1.4826 * median(v);
   RobustMean r;
   double sum = 0.0, sum2 = 0.0;
   for (Eigen::Index i = 0; i < x.size(); ++i) {
@@ -420,7 +410,7 @@ Result<TransientFit> fit_transient(const Eigen::Ref<const Eigen::VectorXd>& t,
   const Eigen::Index tail = std::max<Eigen::Index>(n / 4, 5);
   for (Eigen::Index a = 0; a < k; ++a) {
     const auto seg = x.col(a).tail(tail);
-    base[a] = median_of(std::vector<double>(seg.data(), seg.data() + seg.size()));
+    base[a] = median(std::vector<double>(seg.data(), seg.data() + seg.size()));
   }
   // ... and divide by their RMS, so that the fit (Ceres' tolerances among
   // it) is the same in any unit and offset; results are mapped back.

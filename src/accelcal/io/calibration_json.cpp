@@ -26,9 +26,9 @@ constexpr double kMaxCondition = 1e10;
 
 // Arrays and objects nested deeper than this are refused while parsing:
 // nlohmann copies, compares and prints values recursively, so 100 000
-// nested brackets in an unknown key (200 kB) overflowed the stack when the
-// key was copied into `extra` (issue 11, fuzz_calibration_json's corpus).
-// A calibration and any note in it nest a few levels.
+// nested brackets in an unknown key (200 kB) would overflow the stack when
+// the key is copied into `extra`. A calibration and any note in it nest a
+// few levels.
 constexpr int kMaxJsonDepth = 64;
 struct TooDeep {};
 

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "accelcal/simulation/virtual_accelerometer.hpp"
+#include "accelcal/impl/math.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +8,7 @@
 namespace accelcal::simulation {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+constexpr double kDeg = accelcal::impl::pi<double>() / 180.0;
 
 // Smooth start and stop of the hand: position 0→1 with zero velocity at both ends.
 double smoothstep(double s) {
@@ -36,7 +36,7 @@ Eigen::Vector3d HandDevice::random_perpendicular(const Eigen::Vector3d& u) {
   if (motion_.planar) return Eigen::Vector3d::UnitY();  // rotations within the x-z table
   const Eigen::Vector3d e1 = u.unitOrthogonal();
   const Eigen::Vector3d e2 = u.cross(e1).normalized();
-  const double a = 2.0 * kPi * uniform_(rng_);
+  const double a = 2.0 * accelcal::impl::pi<double>() * uniform_(rng_);
   return std::cos(a) * e1 + std::sin(a) * e2;
 }
 
@@ -71,7 +71,7 @@ void HandDevice::start_swing() {
   swing_amp_rad_ = motion_.swing_amplitude_deg * kDeg * (0.5 + uniform_(rng_));
   swing_sigma_ = motion_.swing_damping * (1.0 + spread * (2.0 * uniform_(rng_) - 1.0));
   swing_omega_ = motion_.swing_omega * (1.0 + spread * (2.0 * uniform_(rng_) - 1.0));
-  swing_phase_ = 2.0 * kPi * uniform_(rng_) - kPi;
+  swing_phase_ = 2.0 * accelcal::impl::pi<double>() * uniform_(rng_) - accelcal::impl::pi<double>();
   swing_axis_ = random_perpendicular(actual_);
 }
 
@@ -107,7 +107,8 @@ Sample HandDevice::next() {
     const double phase = std::min((s.t - move_start_) / duration, 1.0);
     force = slerp(from_, target_actual_, smoothstep(phase));
     // The hand accelerates and brakes: a full sine of non-gravity force.
-    force += motion_.hand_accel_g * std::sin(2.0 * kPi * phase) * hand_dir_;
+    force +=
+        motion_.hand_accel_g * std::sin(2.0 * accelcal::impl::pi<double>() * phase) * hand_dir_;
     s.nominal = target_nominal_;
     s.actual = target_actual_;
     if (phase >= 1.0) {
@@ -127,7 +128,7 @@ Sample HandDevice::next() {
   }
   if (motion_.tremor_g > 0.0) {
     // Frequencies that never line up: no pose is ever still.
-    const double w = 2.0 * kPi * s.t;
+    const double w = 2.0 * accelcal::impl::pi<double>() * s.t;
     force += motion_.tremor_g * Eigen::Vector3d(std::sin(1.3 * w + 0.4), std::sin(2.9 * w + 1.9),
                                                 std::sin(4.7 * w + 3.1));
   }
@@ -171,7 +172,7 @@ std::vector<Eigen::Vector3d> six_faces() {
 
 std::vector<Eigen::Vector3d> sphere_spread(int n) {
   std::vector<Eigen::Vector3d> out;
-  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  const double golden = accelcal::impl::pi<double>() * (3.0 - std::sqrt(5.0));
   for (int i = 0; i < n; ++i) {
     const double z = 1.0 - (2.0 * i + 1.0) / n;
     const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// accelcal::calibration: what every least-squares calibrator shares — how its
-// covariance is scaled, the bias temperature terms, and the robust statistics
-// behind outlier rejection.
+// accelcal::calibration: what every robust least-squares calibrator shares:
+// its options, how its covariance is scaled, the bias temperature terms, the
+// statistics behind outlier rejection and misfit (docs/calibration.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -89,9 +89,6 @@ double chi2_quantile(double dof, double z);
 /// chi2_quantile at 99 % and 95 %.
 double chi2_quantile_99(double dof);
 double chi2_quantile_95(double dof);
-
-/// Median of |v| (v taken by value: it is reordered). 0 for an empty v.
-double median_abs(std::vector<double> v);
 
 /// Robust scatter of normalised residuals z from a fit of `parameters`
 /// parameters: 1.4826 · median|z|, corrected for the parameters fitted, and

@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: MIT
-#include "accelcal/calibration/solver.hpp"
+#include "accelcal/calibration/robust_fit.hpp"
 
 #include <Eigen/Dense>
 
 #include <glog/logging.h>
+
+#include "accelcal/calibration/util.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -56,14 +58,6 @@ bool fits_temperature(TemperatureModel model, double min_span_c, const std::vect
     for (std::size_t i = 0; i < temps.size(); ++i) (*offsets)[i] = temps[i] - *reference;
   }
   return fit;
-}
-
-double median_abs(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  for (double& x : v) x = std::abs(x);
-  const std::size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  return v[mid];
 }
 
 double robust_scatter(const std::vector<double>& z, int parameters) {

@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+// CLI11 validators in the tool's words: CLI11 checks an option's value while
+// parsing and prints "error: --NAME: <message>", exit code 2.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace accelcal::tool {
+
+/// A finite number; the message names what is wanted ("a positive number").
+std::optional<double> parse_number(const std::string& text);
+
+/// The value is one of `names`: "must be auto, on or off, not 'warm'".
+CLI::Validator one_of(std::vector<std::string> names);
+
+/// The value is one of the names of `choices` and becomes its enum (an
+/// option of the enum type), so the subcommand never sees the text.
+template <typename Enum>
+CLI::Validator to_enum(std::vector<std::pair<std::string, Enum>> choices);
+
+/// A finite number above 0: "must be a positive number, not 'x'".
+CLI::Validator positive_number();
+
+/// `word` or a finite number at or above 0: "must be auto or a number >= 0".
+CLI::Validator word_or_non_negative(std::string word);
+
+/// --full-scale: "G" (±G), "LOW:HIGH" with LOW < HIGH, or "none".
+CLI::Validator full_scale_text();
+
+// --- implementation ----------------------------------------------------------
+
+std::string choice_list(const std::vector<std::string>& names);
+
+template <typename Enum>
+CLI::Validator to_enum(std::vector<std::pair<std::string, Enum>> choices) {
+  std::vector<std::string> names;
+  for (const auto& c : choices) names.push_back(c.first);
+  return CLI::Validator(
+      [choices, names](std::string& text) -> std::string {
+        for (const auto& [name, value] : choices) {
+          if (text != name) continue;
+          text = std::to_string(static_cast<long long>(value));
+          return {};
+        }
+        return "must be " + choice_list(names) + ", not '" + text + "'";
+      },
+      "{" + CLI::detail::join(names, ",") + "}");
+}
+
+}  // namespace accelcal::tool
