@@ -66,12 +66,12 @@ class ReplayAdxl345 final : public accelcal::RegisterBus {
  public:
   accelcal::BusKind kind() const noexcept override { return accelcal::BusKind::kI2c; }
 
-  accelcal::Status read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
-                                  std::chrono::microseconds) noexcept override {
+  bool exhausted() const noexcept { return next_ >= kSampleCount && !pending_; }
+
+ private:
+  accelcal::Status do_read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
+                                     std::chrono::microseconds) noexcept override {
     namespace reg = accelcal::adxl345_reg;
-    if (out == nullptr || n == 0) {
-      return accelcal::Status(accelcal::StatusCode::kInvalidArgument, "replay: empty read");
-    }
     for (std::size_t k = 0; k < n; ++k) {
       const auto r = static_cast<std::uint8_t>(first + k);
       if (r == reg::kDevid) {
@@ -92,8 +92,8 @@ class ReplayAdxl345 final : public accelcal::RegisterBus {
     return accelcal::Status::Ok();
   }
 
-  accelcal::Status write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
-                                   std::chrono::microseconds) noexcept override {
+  accelcal::Status do_write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
+                                      std::chrono::microseconds) noexcept override {
     for (std::size_t k = 0; k < n; ++k) {
       const auto r = static_cast<std::uint8_t>(first + k);
       if (r < regs_.size()) regs_[r] = data[k];
@@ -101,9 +101,6 @@ class ReplayAdxl345 final : public accelcal::RegisterBus {
     return accelcal::Status::Ok();
   }
 
-  bool exhausted() const noexcept { return next_ >= kSampleCount && !pending_; }
-
- private:
   bool measuring() const noexcept {
     return (regs_[accelcal::adxl345_reg::kPowerCtl] & accelcal::adxl345_reg::kPowerCtlMeasure) != 0;
   }

@@ -2,9 +2,8 @@
 // Test support for the chip drivers (tests/drivers): what every driver test
 // needs around a driver and its register-level simulated chip.
 //
-//   RecordingBus      wraps a RegisterBus and records every transaction the
-//                     driver makes (read or write, first byte, length, data,
-//                     timeout, result), for exact-byte checks;
+//   RecordingBus      (accelcal/simulation/recording_bus.hpp) records every
+//                     transaction the driver makes, for exact-byte checks;
 //   rd(), wr()        expected transactions, compared by expect_calls();
 //   quiet_sensor(),   a device at rest with (almost) no defects, so readings
 //   still_motion()    equal the truth to the chip's rounding;
@@ -29,6 +28,7 @@
 #include "accelcal/drivers/accelerometer.hpp"
 #include "accelcal/drivers/clock.hpp"
 #include "accelcal/drivers/register_bus.hpp"
+#include "accelcal/simulation/recording_bus.hpp"
 #include "accelcal/simulation/sim_chip.hpp"
 #include "accelcal/simulation/virtual_accelerometer.hpp"
 #include "accelcal/status.hpp"
@@ -44,35 +44,8 @@ namespace accelcal::test {
 
 // --- Recording the bus ------------------------------------------------------------
 
-/// One bus transaction as the driver made it.
-struct BusCall {
-  bool write = false;
-  std::uint8_t first = 0;
-  std::size_t n = 0;
-  /// Writes: the bytes written. Reads: the bytes read (empty when the read
-  /// failed, since the buffer is then unspecified).
-  std::vector<std::uint8_t> data;
-  std::chrono::microseconds timeout{0};
-  StatusCode code = StatusCode::kOk;
-};
-
-/// Same transaction: kind, first byte, length, and the bytes of a write
-/// (the bytes a read returns are the chip's, not the driver's choice).
-inline bool operator==(const BusCall& a, const BusCall& b) {
-  return a.write == b.write && a.first == b.first && a.n == b.n && (!a.write || a.data == b.data);
-}
-inline bool operator!=(const BusCall& a, const BusCall& b) {
-  return !(a == b);
-}
-
-inline std::ostream& operator<<(std::ostream& os, const BusCall& c) {
-  os << (c.write ? "write 0x" : "read 0x") << std::hex << static_cast<int>(c.first) << std::dec
-     << " n=" << c.n;
-  if (c.write) {
-    for (std::uint8_t b : c.data) os << " 0x" << std::hex << static_cast<int>(b) << std::dec;
-  }
-  return os;
-}
+using simulation::BusCall;
+using simulation::RecordingBus;
 
 /// An expected read of `n` bytes with first byte `first`.
 inline BusCall rd(std::uint8_t first, std::size_t n) {
@@ -90,44 +63,6 @@ inline BusCall wr(std::uint8_t first, std::vector<std::uint8_t> data) {
   c.data = std::move(data);
   return c;
 }
-
-/// Passes every transaction to `inner` and keeps a copy of it in `calls`.
-class RecordingBus final : public RegisterBus {
- public:
-  explicit RecordingBus(RegisterBus& inner) : inner_(inner) {}
-
-  BusKind kind() const noexcept override { return inner_.kind(); }
-
-  Status read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
-                        std::chrono::microseconds timeout) noexcept override {
-    const Status s = inner_.read_registers(first, out, n, timeout);
-    BusCall c = rd(first, n);
-    if (s.ok() && out != nullptr) c.data.assign(out, out + n);
-    c.timeout = timeout;
-    c.code = s.code();
-    calls.push_back(std::move(c));
-    return s;
-  }
-
-  Status write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
-                         std::chrono::microseconds timeout) noexcept override {
-    const Status s = inner_.write_registers(first, data, n, timeout);
-    BusCall c;
-    c.write = true;
-    c.first = first;
-    c.n = n;
-    if (data != nullptr) c.data.assign(data, data + n);
-    c.timeout = timeout;
-    c.code = s.code();
-    calls.push_back(std::move(c));
-    return s;
-  }
-
-  std::vector<BusCall> calls;
-
- private:
-  RegisterBus& inner_;
-};
 
 /// `got` is exactly `want` (see operator== above), and every transaction
 /// used the drivers' bus timeout.

@@ -590,7 +590,7 @@ TEST_P(Adxl345Bus, ResetIsDetectedByVerifyConfiguration) {
   rig.clock.sleep_for(milliseconds(100));
   const Status s = rig.drv.verify_configuration();
   EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition);
-  EXPECT_STREQ(s.message(), "configuration lost (chip reset?)");
+  EXPECT_STREQ(s.message(), "adxl345: configuration lost (chip reset?)");
   EXPECT_TRUE(rig.sim.was_reset());
   ASSERT_TRUE(rig.drv.configure(accel_config(8, 200.0F)).ok());
   EXPECT_TRUE(rig.drv.verify_configuration().ok());

@@ -19,7 +19,6 @@
 #include <memory>
 #include <ostream>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include "accelcal/drivers/accelerometer.hpp"
@@ -34,13 +33,10 @@
 namespace {
 
 using accelcal::Accelerometer;
-using accelcal::Adxl345;
 using accelcal::BusKind;
 using accelcal::ChipId;
 using accelcal::Clock;
 using accelcal::kDriverBusTimeout;
-using accelcal::Lis3dh;
-using accelcal::Mpu6050;
 using accelcal::RawSample;
 using accelcal::RegisterBus;
 using accelcal::Result;
@@ -89,26 +85,6 @@ std::string target_name(const ::testing::TestParamInfo<Target>& info) {
 /// The data sheet's identity value (what probe() must find).
 // --- The rig ---------------------------------------------------------------------
 
-/// One driver of any chip, used only as an Accelerometer&.
-class AnyDriver {
- public:
-  AnyDriver(ChipId chip, RegisterBus& bus, Clock& clock) {
-    switch (chip) {
-      case ChipId::kAdxl345: driver_.emplace<Adxl345>(bus, clock); break;
-      case ChipId::kMpu6050: driver_.emplace<Mpu6050>(bus, clock); break;
-      case ChipId::kLis3dh: driver_.emplace<Lis3dh>(bus, clock); break;
-    }
-  }
-  Accelerometer& get() {
-    if (std::holds_alternative<Adxl345>(driver_)) return std::get<Adxl345>(driver_);
-    if (std::holds_alternative<Mpu6050>(driver_)) return std::get<Mpu6050>(driver_);
-    return std::get<Lis3dh>(driver_);
-  }
-
- private:
-  std::variant<std::monostate, Adxl345, Mpu6050, Lis3dh> driver_;
-};
-
 SimChip& require(const std::unique_ptr<SimChip>& sim) {
   if (!sim) {
     std::cerr << "make_sim_chip() has no chip for this target\n";
@@ -152,7 +128,7 @@ struct Rig {
   HandDevice device;
   std::unique_ptr<SimChip> sim;
   RecordingBus bus;
-  AnyDriver any;
+  accelcal::AnyAccelerometer any;
   Accelerometer& drv;
 };
 
@@ -238,7 +214,7 @@ TEST_P(Conformance, EveryRangeReadsTheTruthInEveryOrientation) {
 
 // An acceleration beyond the range reads at the output limits, and a reading
 // within the range is not taken for saturated: what capture, guide and
-// calibrate rely on to reject pinned poses (issue #11).
+// calibrate rely on to reject pinned poses.
 TEST_P(Conformance, OutputLimitsAreWhereReadingsPin) {
   for (std::uint8_t range : {2, 4, 8, 16}) {
     for (const Eigen::Vector3d& up : accelcal::simulation::six_faces()) {

@@ -640,7 +640,7 @@ TEST_P(Lis3dhBus, ResetIsNoticedByVerifyConfiguration) {
   const Status s = rig.drv.verify_configuration();
   EXPECT_TRUE(rig.sim.was_reset());
   EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition);
-  EXPECT_STREQ(s.message(), "configuration lost (chip reset?)");
+  EXPECT_STREQ(s.message(), "lis3dh: configuration lost (chip reset?)");
   // After a reset the chip does not measure until configured again.
   rig.clock.sleep_for(microseconds(100000));
   ASSERT_TRUE(data_ready_is(rig.drv, false));

@@ -675,7 +675,7 @@ TEST(Mpu6050, ResetIsCaughtByVerifyConfiguration) {
   rig.clock.advance(std::chrono::seconds(1));
   const Status s = rig.drv.verify_configuration();
   EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition);
-  EXPECT_STREQ(s.message(), "configuration lost (chip reset?)");
+  EXPECT_STREQ(s.message(), "mpu6050: configuration lost (chip reset?)");
   EXPECT_TRUE(rig.sim.was_reset());
   EXPECT_EQ(rig.sim.peek(reg::kPwrMgmt1), 0x40);  // asleep again
   ASSERT_TRUE(rig.drv.configure(cfg(8, 200.0F, true, true)).ok());

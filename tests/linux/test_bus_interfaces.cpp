@@ -56,25 +56,25 @@ class RegisterFileBus final : public RegisterBus {
  public:
   explicit RegisterFileBus(BusKind kind) : kind_(kind) {}
   BusKind kind() const noexcept override { return kind_; }
-  Status read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
-                        microseconds /*timeout*/) noexcept override {
-    if (out == nullptr || n == 0) return Status(StatusCode::kInvalidArgument, "bad read");
+  std::uint8_t regs[64] = {};
+  std::uint8_t last_first = 0;
+
+ private:
+  Status do_read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
+                           microseconds /*timeout*/) noexcept override {
     last_first = first;
     const std::uint8_t reg = static_cast<std::uint8_t>(first & 0x3F);
     for (std::size_t i = 0; i < n; ++i) out[i] = regs[(reg + i) & 0x3F];
     return Status::Ok();
   }
-  Status write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
-                         microseconds /*timeout*/) noexcept override {
+  Status do_write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
+                            microseconds /*timeout*/) noexcept override {
     last_first = first;
     const std::uint8_t reg = static_cast<std::uint8_t>(first & 0x3F);
     for (std::size_t i = 0; i < n; ++i) regs[(reg + i) & 0x3F] = data[i];
     return Status::Ok();
   }
-  std::uint8_t regs[64] = {};
-  std::uint8_t last_first = 0;
 
- private:
   BusKind kind_;
 };
 

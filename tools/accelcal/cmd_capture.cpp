@@ -50,7 +50,8 @@ int run_capture(const CaptureOptions& o) {
     throw ToolError(kExitBadInput, "--seconds must be positive (at most a week)");
   DeviceSpec spec;
   std::unique_ptr<Device> device = open_device(o.dev, o.rate, true, &spec);
-  if (!o.truth.empty() && !device->hand())
+  SimDevice* const sim = device->simulated();
+  if (!o.truth.empty() && sim == nullptr)
     throw ToolError(kExitBadInput, "--truth is for sim devices");
   Sampler sampler(*device, pick_read_mode(o.dev.read_mode, *device, o.rate), o.dev.range, o.rate,
                   o.raw);
@@ -64,7 +65,7 @@ int run_capture(const CaptureOptions& o) {
 
   // The truth first (sim only): if it cannot be written, nothing is captured.
   if (!o.truth.empty()) {
-    io::CalibrationFile truth = truth_from_sensor(device->hand()->sensor());
+    io::CalibrationFile truth = truth_from_sensor(sim->hand().sensor());
     truth.extra["simulated"] = {{"device", o.dev.device}, {"seed", o.dev.seed}};
     io::write_calibration(o.truth, truth);
   }

@@ -98,11 +98,12 @@ int run_guide(const GuideOptions& o) {
   if (o.sim_restless) dev.tremor_g = 0.05;
   DeviceSpec spec;
   std::unique_ptr<Device> device = open_device(dev, o.rate, false, &spec);
-  if (o.sim_restless && !device->hand())
+  SimDevice* const sim = device->simulated();
+  if (o.sim_restless && sim == nullptr)
     throw ToolError(kExitBadInput, "--sim-restless is for sim devices");
   Sampler sampler(*device, pick_read_mode(dev.read_mode, *device, o.rate), dev.range, o.rate,
                   false);
-  simulation::HandDevice* hand = device->hand();
+  simulation::HandDevice* hand = sim != nullptr ? &sim->hand() : nullptr;
 
   calibration::GuidedSessionOptions so;
   so.target_bias = o.target_bias_mg * 1e-3;

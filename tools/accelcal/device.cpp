@@ -14,6 +14,7 @@
 #include "accelcal/linux/i2c_bus.hpp"
 #include "accelcal/linux/linux_bus.hpp"
 #include "accelcal/linux/spi_bus.hpp"
+#include "accelcal/simulation/recording_bus.hpp"
 #include "command.hpp"
 
 namespace accelcal::tool {
@@ -60,6 +61,16 @@ std::optional<double> parse_seconds(const std::string& s) {
   return v;
 }
 
+// A driver's message without its "CHIP: " prefix: the device's description
+// already names the chip.
+std::string without_chip_prefix(const std::string& message) {
+  for (ChipId c : {ChipId::kAdxl345, ChipId::kMpu6050, ChipId::kLis3dh}) {
+    const std::string prefix = std::string(to_string(c)) + ": ";
+    if (message.compare(0, prefix.size(), prefix) == 0) return message.substr(prefix.size());
+  }
+  return message;
+}
+
 std::string hex(unsigned v) {
   static const char* digits = "0123456789ABCDEF";
   std::string s = "0x";
@@ -68,51 +79,11 @@ std::string hex(unsigned v) {
   return s;
 }
 
-// A bus that remembers how its last transaction went, so the tool can tell
-// "the chip answered, but wrongly" (a wrong identity) from "the bus failed".
-class WatchedBus final : public RegisterBus {
- public:
-  explicit WatchedBus(RegisterBus& inner) : inner_(inner) {}
-  BusKind kind() const noexcept override { return inner_.kind(); }
-  Status read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
-                        std::chrono::microseconds timeout) noexcept override {
-    return last_ = inner_.read_registers(first, out, n, timeout);
-  }
-  Status write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
-                         std::chrono::microseconds timeout) noexcept override {
-    return last_ = inner_.write_registers(first, data, n, timeout);
-  }
-  Status last() const noexcept { return last_; }
-
- private:
-  RegisterBus& inner_;
-  Status last_;
-};
-
-// The driver of one chip, in place (drivers own nothing and are small).
-class DriverSlot {
- public:
-  void emplace(ChipId chip, RegisterBus& bus, Clock& clock) {
-    switch (chip) {
-      case ChipId::kAdxl345: active_ = &adxl_.emplace(bus, clock); break;
-      case ChipId::kMpu6050: active_ = &mpu_.emplace(bus, clock); break;
-      case ChipId::kLis3dh: active_ = &lis_.emplace(bus, clock); break;
-    }
-  }
-  Accelerometer& get() { return *active_; }
-
- private:
-  std::optional<Adxl345> adxl_;
-  std::optional<Mpu6050> mpu_;
-  std::optional<Lis3dh> lis_;
-  Accelerometer* active_ = nullptr;
-};
-
 // The simulated device: the virtual accelerometer in a hand, behind the
 // simulated register map, on virtual time.
-class SimDevice final : public Device {
+class SimulatedDevice final : public SimDevice {
  public:
-  SimDevice(const DeviceSpec& spec, const SimOptions& o, double rate_hz)
+  SimulatedDevice(const DeviceSpec& spec, const SimOptions& o, double rate_hz)
       : spec_(spec), options_(o), hand_(sensor(), motion(o, rate_hz), o.seed) {
     orientations_ = simulation::six_faces();
     for (const Eigen::Vector3d& u : simulation::sphere_spread(20)) orientations_.push_back(u);
@@ -121,12 +92,12 @@ class SimDevice final : public Device {
     chip_ = simulation::make_sim_chip(spec.chip, kind, clock_, hand_);
     if (!chip_) throw ToolError(kExitBadInput, "no simulated " + std::string(to_string(spec.chip)));
     chip_->set_faults(o.faults);
-    watched_.emplace(*chip_);
+    watched_.emplace(*chip_, simulation::RecordingBus::Keep::kLastStatus);
     driver_.emplace(spec.chip, *watched_, clock_);
     wall_start_ = std::chrono::steady_clock::now();
   }
 
-  Accelerometer& driver() override { return driver_.get(); }
+  Accelerometer& driver() override { return driver_->get(); }
   Clock& clock() override { return clock_; }
   DataReadyLine* data_ready() override { return &chip_->data_ready_line(); }
   std::string describe() const override {
@@ -137,8 +108,8 @@ class SimDevice final : public Device {
     const Status s = watched_->last();
     return s.ok() ? "" : std::string("simulated bus: ") + s.message();
   }
-  simulation::HandDevice* hand() override { return &hand_; }
-  simulation::SimChip* sim_chip() override { return chip_.get(); }
+  simulation::HandDevice& hand() override { return hand_; }
+  simulation::SimChip& sim_chip() override { return *chip_; }
 
   void tick() override {
     if (options_.walk) {
@@ -184,8 +155,8 @@ class SimDevice final : public Device {
   VirtualClock clock_;
   simulation::HandDevice hand_;
   std::unique_ptr<simulation::SimChip> chip_;
-  std::optional<WatchedBus> watched_;
-  DriverSlot driver_;
+  std::optional<simulation::RecordingBus> watched_;
+  std::optional<AnyAccelerometer> driver_;
   std::vector<Eigen::Vector3d> orientations_;
   std::size_t next_ = 0;
   bool arrived_ = true;
@@ -219,11 +190,11 @@ class LinuxDevice final : public Device {
       gpio_ = std::make_unique<linux_drivers::GpioDataReady>();
       if (!gpio_->open(line).ok()) throw ToolError(kExitDevice, gpio_->last_error());
     }
-    watched_.emplace(*bus_);
+    watched_.emplace(*bus_, simulation::RecordingBus::Keep::kLastStatus);
     driver_.emplace(spec.chip, *watched_, linux_drivers::host_clock());
   }
 
-  Accelerometer& driver() override { return driver_.get(); }
+  Accelerometer& driver() override { return driver_->get(); }
   Clock& clock() override { return linux_drivers::host_clock(); }
   DataReadyLine* data_ready() override { return gpio_.get(); }
   std::string describe() const override {
@@ -243,8 +214,8 @@ class LinuxDevice final : public Device {
   DeviceSpec spec_;
   std::unique_ptr<linux_drivers::LinuxBus> bus_;
   std::unique_ptr<linux_drivers::GpioDataReady> gpio_;
-  std::optional<WatchedBus> watched_;
-  DriverSlot driver_;
+  std::optional<simulation::RecordingBus> watched_;
+  std::optional<AnyAccelerometer> driver_;
 };
 
 }  // namespace
@@ -360,8 +331,8 @@ std::optional<simulation::ChipFaults> parse_sim_faults(const std::string& text,
 }
 
 std::string device_failure(const Device& device, const std::string& what, const Status& status) {
-  std::string m = what + " on " + device.describe() + ": " + status.message() + " (" +
-                  to_string(status.code()) + ")";
+  std::string m = what + " on " + device.describe() + ": " + without_chip_prefix(status.message()) +
+                  " (" + to_string(status.code()) + ")";
   const std::string bus = device.last_error();
   if (!bus.empty()) m += "; " + bus;
   return m;
@@ -375,7 +346,7 @@ std::unique_ptr<Device> open_device(const DeviceSpec& spec, const std::string& d
       throw ToolError(kExitBadInput,
                       "--drdy is for hardware: a simulated chip's data-ready line is built in");
     }
-    device = std::make_unique<SimDevice>(spec, sim, sim_rate_hz);
+    device = std::make_unique<SimulatedDevice>(spec, sim, sim_rate_hz);
   } else {
     device = std::make_unique<LinuxDevice>(spec, drdy);
   }

@@ -67,6 +67,8 @@ struct SimOptions {
   double tremor_g = 0.0;
 };
 
+class SimDevice;
+
 /// An open device: a chip driver over a bus, its clock, and its data-ready
 /// line when there is one.
 class Device {
@@ -81,13 +83,21 @@ class Device {
   /// The bus's (or GPIO's) own account of its last failure, with the errno;
   /// empty when it has none.
   virtual std::string last_error() const = 0;
-  /// The simulated device's hand (null on hardware): guide moves it.
-  virtual simulation::HandDevice* hand() { return nullptr; }
-  /// The simulated chip (null on hardware).
-  virtual simulation::SimChip* sim_chip() { return nullptr; }
-  /// Called after every sample: a simulated device's hand moves on, and
-  /// --realtime sleeps to keep pace with the wall clock.
-  virtual void tick() {}
+  /// The simulation behind the device (null on hardware).
+  virtual SimDevice* simulated() { return nullptr; }
+};
+
+/// A simulated device: what only a simulation has beside the hardware interface.
+class SimDevice : public Device {
+ public:
+  SimDevice* simulated() override { return this; }
+  /// The hand holding the virtual accelerometer: guide moves it.
+  virtual simulation::HandDevice& hand() = 0;
+  /// The simulated chip behind the driver's bus.
+  virtual simulation::SimChip& sim_chip() = 0;
+  /// Called after every sample: the hand moves on, and --realtime sleeps to
+  /// keep pace with the wall clock.
+  virtual void tick() = 0;
 };
 
 /// Opens `spec`: probes the chip (identity) but does not configure it.

@@ -112,7 +112,7 @@ Reading Sampler::make(const RawSample& r, std::chrono::microseconds when) {
   if (n_ % verify_every_ == 0) {
     if (const Status s = chip_.verify_configuration(); !s.ok()) fail("configuration check", s);
   }
-  device_.tick();
+  if (SimDevice* sim = device_.simulated()) sim->tick();
   return out;
 }
 

@@ -1,29 +1,7 @@
 // SPDX-License-Identifier: MIT
-// accelcal: Accelerometer, what every chip driver offers (ADXL345, MPU-6050,
-// LIS3DH), so that `accelcal capture`, `accelcal guide` and a firmware loop
-// are written once for all chips, and one conformance suite
-// (tests/drivers/test_conformance.cpp) checks every driver.
-//
-// A driver owns no bus and no clock: it is handed a RegisterBus (one chip on
-// one I2C address or SPI chip select) and a Clock, and keeps only a few
-// bytes of state (the configuration it wrote). No heap, no exceptions, no
-// RTTI; the destructor is protected and not virtual (see register_bus.hpp).
-//
-// Status codes, the same for every driver and every call:
-//   kOk                 done.
-//   kUnavailable        the bus failed (NACK, device gone), or probe() read
-//                       a wrong identity (identity_read() tells what it read).
-//   kDeadlineExceeded   the bus did not finish in time.
-//   kInvalidArgument    a range or rate the chip does not have, a null
-//                       buffer, zero capacity.
-//   kFailedPrecondition the call needs configure() first, or
-//                       verify_configuration() found the chip's registers
-//                       back at their power-on values (the chip was reset).
-//   kUnsupported        the chip lacks the feature (a thermometer).
-//   kOutOfRange         self_test(): the response is outside the data
-//                       sheet's limits (the report says by how much).
-// Bus failures keep the bus's own code; the tool prints the bus's
-// description (path, address) beside the driver's static message.
+// accelcal: Accelerometer, what every chip driver offers, and how a driver
+// plugs in (private do_* operations behind checked public calls).
+// Contract, status codes and message convention: docs/drivers.md, "The chip drivers".
 #pragma once
 
 #include <chrono>
@@ -34,6 +12,7 @@
 #include "accelcal/drivers/register_bus.hpp"
 #include "accelcal/result.hpp"
 #include "accelcal/status.hpp"
+#include "accelcal/try.hpp"
 
 namespace accelcal {
 
@@ -65,8 +44,8 @@ struct RawSample {
 /// Where a configured chip's output pins: the data sheet's full scale
 /// (±range_g) in counts, within what the converter's bits can hold. A count
 /// at or beyond a limit is saturated: the acceleration may be larger, so the
-/// reading says only "at least this much" (the issue #11 rule: such poses
-/// are not used).
+/// reading says only "at least this much", so calibration does not use
+/// such poses.
 struct OutputLimits {
   std::int16_t lowest = 0;
   std::int16_t highest = 0;
@@ -118,65 +97,205 @@ struct SelfTestReport {
   bool passed = false;
 };
 
+namespace impl {
+
+/// The interface's own refusals (the checks every driver shares).
+enum class Refusal : std::uint8_t {
+  kNotConfigured = 0,
+  kFifoOff,
+  kNullOutput,
+  kEmptyFifoBuffer,
+  kNoThermometer,
+};
+inline constexpr std::size_t kRefusalCount = 5;
+
+/// Their messages, one row per ChipId, in the drivers' convention (each
+/// starts with the chip's contract name). Literals, since Status keeps only
+/// a pointer; the last row serves a ChipId beyond the table.
+inline constexpr const char* kRefusalMessages[4][kRefusalCount] = {
+    {"adxl345: configure() first", "adxl345: FIFO not enabled by configure()",
+     "adxl345: null output", "adxl345: null or empty FIFO buffer", "adxl345: no thermometer"},
+    {"mpu6050: configure() first", "mpu6050: FIFO not enabled by configure()",
+     "mpu6050: null output", "mpu6050: null or empty FIFO buffer", "mpu6050: no thermometer"},
+    {"lis3dh: configure() first", "lis3dh: FIFO not enabled by configure()", "lis3dh: null output",
+     "lis3dh: null or empty FIFO buffer",
+     "lis3dh: temperature sensor is relative only (no absolute offset)"},
+    {"accelerometer: configure() first", "accelerometer: FIFO not enabled by configure()",
+     "accelerometer: null output", "accelerometer: null or empty FIFO buffer",
+     "accelerometer: no thermometer"},
+};
+
+constexpr Status refusal(ChipId chip, Refusal why) noexcept {
+  std::size_t row = static_cast<std::size_t>(chip);
+  if (row > 3) row = 3;
+  const StatusCode code = why == Refusal::kNotConfigured || why == Refusal::kFifoOff
+                              ? StatusCode::kFailedPrecondition
+                          : why == Refusal::kNoThermometer ? StatusCode::kUnsupported
+                                                           : StatusCode::kInvalidArgument;
+  return Status(code, kRefusalMessages[row][static_cast<std::size_t>(why)]);
+}
+
+}  // namespace impl
+
+/// A chip driver. The public calls are not virtual: each checks its
+/// arguments and the driver's state once, for every driver, and only then
+/// calls the driver's private do_* operation (docs/drivers.md, "Writing a
+/// driver"). The checks, in order: null outputs and capacity 0
+/// (kInvalidArgument), configure() first (kFailedPrecondition), FIFO enabled
+/// for read_fifo() (kFailedPrecondition), has_thermometer() for
+/// read_temperature() (kUnsupported, before its null check).
+///
+/// Status codes, the same for every driver and every call:
+///   kOk                 done.
+///   kUnavailable        the bus failed (NACK, device gone), or probe() read
+///                       a wrong identity (identity_read() tells what it read).
+///   kDeadlineExceeded   the bus did not finish in time.
+///   kInvalidArgument    a range or rate the chip does not have, a null
+///                       output, zero capacity.
+///   kFailedPrecondition the call needs configure() first, or
+///                       verify_configuration() found the chip's registers
+///                       back at their power-on values (the chip was reset).
+///   kUnsupported        the chip lacks the feature (a thermometer).
+///   kOutOfRange         self_test(): the response is outside the data
+///                       sheet's limits (the report says by how much).
+/// Bus failures keep the bus's own code and message. Every message a driver
+/// makes starts with the chip's contract name and ": " ("adxl345: ...",
+/// see to_string(ChipId)).
 class Accelerometer {
  public:
-  virtual ChipId chip() const noexcept = 0;
+  ChipId chip() const noexcept { return do_chip(); }
 
   /// Reads the identity register and compares it with the data sheet's
   /// value. kUnavailable on a wrong value (identity_read() has it) or a
   /// failed bus; kDeadlineExceeded.
-  virtual Status probe() noexcept = 0;
+  Status probe() noexcept { return do_probe(); }
   /// The value probe() last read (0 before any probe).
-  virtual std::uint8_t identity_read() const noexcept = 0;
+  std::uint8_t identity_read() const noexcept { return do_identity_read(); }
 
   /// Puts the chip into measurement at `config` (range, nearest rate,
   /// resolution as fine as the chip has, interrupt and FIFO routing) and
   /// discards whatever it held, so the next sample is fresh.
-  /// kInvalidArgument for a range or rate the chip lacks; bus codes.
-  virtual Status configure(const AccelConfig& config) noexcept = 0;
+  /// kInvalidArgument for a range or rate the chip lacks (the chip and the
+  /// driver then stay as they were); bus codes (the driver is then
+  /// unconfigured).
+  Status configure(const AccelConfig& config) noexcept {
+    ACCELCAL_TRY(do_check_config(config));
+    // From the first register written on, the old configuration is gone.
+    configured_ = false;
+    ACCELCAL_TRY(do_configure(config));
+    config_ = config;
+    configured_ = true;
+    return Status::Ok();
+  }
 
   /// True when a sample newer than the last read() is waiting (the chip's
   /// status register). kFailedPrecondition before configure(); bus codes.
-  virtual Result<bool> data_ready() noexcept = 0;
+  Result<bool> data_ready() noexcept {
+    if (!configured_) return refuse(impl::Refusal::kNotConfigured);
+    return do_data_ready();
+  }
 
   /// The latest sample, read in one burst (so its axes belong together).
-  /// kFailedPrecondition before configure(); bus codes.
-  virtual Status read(RawSample* out) noexcept = 0;
+  /// kInvalidArgument for a null `out`; kFailedPrecondition before
+  /// configure(); bus codes.
+  Status read(RawSample* out) noexcept {
+    if (out == nullptr) return refuse(impl::Refusal::kNullOutput);
+    if (!configured_) return refuse(impl::Refusal::kNotConfigured);
+    return do_read(*out);
+  }
 
   /// Drains up to `capacity` samples from the FIFO, oldest first, and
-  /// returns how many (0 when empty). kFailedPrecondition unless configured
-  /// with fifo = true; kInvalidArgument for a null buffer or capacity 0.
-  virtual Result<std::size_t> read_fifo(RawSample* out, std::size_t capacity) noexcept = 0;
+  /// returns how many (0 when empty). kInvalidArgument for a null buffer or
+  /// capacity 0; kFailedPrecondition unless configured with fifo = true.
+  Result<std::size_t> read_fifo(RawSample* out, std::size_t capacity) noexcept {
+    if (out == nullptr || capacity == 0) return refuse(impl::Refusal::kEmptyFifoBuffer);
+    if (!configured_ || !config_.fifo) return refuse(impl::Refusal::kFifoOff);
+    return do_read_fifo(out, capacity);
+  }
 
   /// Runs the data sheet's self-test (the chip must be still), fills
   /// `report` and restores the configuration. kOutOfRange when it fails
-  /// (the report is filled); kFailedPrecondition before configure(); bus codes.
-  virtual Status self_test(SelfTestReport* report) noexcept = 0;
+  /// (the report is filled); kInvalidArgument for a null report;
+  /// kFailedPrecondition before configure(); bus codes.
+  Status self_test(SelfTestReport* report) noexcept {
+    if (report == nullptr) return refuse(impl::Refusal::kNullOutput);
+    if (!configured_) return refuse(impl::Refusal::kNotConfigured);
+    return do_self_test(*report);
+  }
 
   /// True when the chip has a thermometer read_temperature() can read.
-  virtual bool has_thermometer() const noexcept = 0;
-  /// The die temperature. kUnsupported without a thermometer.
-  virtual Status read_temperature(float* celsius) noexcept = 0;
+  bool has_thermometer() const noexcept { return do_has_thermometer(); }
+  /// The die temperature. kUnsupported without a thermometer;
+  /// kInvalidArgument for a null `celsius`.
+  Status read_temperature(float* celsius) noexcept {
+    if (!do_has_thermometer()) return refuse(impl::Refusal::kNoThermometer);
+    if (celsius == nullptr) return refuse(impl::Refusal::kNullOutput);
+    return do_read_temperature(*celsius);
+  }
 
-  /// Reads back a configuration register: kFailedPrecondition when the chip
-  /// has lost its configuration (a reset or brown-out), bus codes.
-  virtual Status verify_configuration() noexcept = 0;
+  /// Reads back a configuration register: kFailedPrecondition before
+  /// configure() or when the chip has lost its configuration (a reset or
+  /// brown-out), bus codes.
+  Status verify_configuration() noexcept {
+    if (!configured_) return refuse(impl::Refusal::kNotConfigured);
+    return do_verify_configuration();
+  }
 
   /// g per count at the configured range and resolution (0 before configure()).
-  virtual double g_per_count() const noexcept = 0;
+  double g_per_count() const noexcept { return configured_ ? do_g_per_count() : 0.0; }
   /// The rate the chip runs at (0 before configure()).
-  virtual float rate_hz() const noexcept = 0;
-  virtual std::uint8_t range_g() const noexcept = 0;
+  float rate_hz() const noexcept { return configured_ ? do_rate_hz() : 0.0F; }
+  /// The range configure() set (0 before configure()).
+  std::uint8_t range_g() const noexcept { return configured_ ? config_.range_g : 0; }
   /// Where the configured output pins (both 0 before configure()).
-  virtual OutputLimits output_limits() const noexcept = 0;
+  OutputLimits output_limits() const noexcept {
+    return configured_ ? do_output_limits() : OutputLimits{};
+  }
   /// The FIFO's depth in samples (for sizing read_fifo() buffers).
-  virtual std::size_t fifo_capacity() const noexcept = 0;
+  std::size_t fifo_capacity() const noexcept { return do_fifo_capacity(); }
 
  protected:
   Accelerometer() = default;
   Accelerometer(const Accelerometer&) = default;
   Accelerometer& operator=(const Accelerometer&) = default;
   ~Accelerometer() = default;
+
+  /// For the operations: whether configure() last succeeded, and what it set.
+  bool configured() const noexcept { return configured_; }
+  const AccelConfig& config() const noexcept { return config_; }
+
+ private:
+  // The driver's operations, called only once the checks above passed:
+  // configured where the public call requires it, outputs non-null,
+  // capacity >= 1. Codes and messages as documented on the class.
+  virtual ChipId do_chip() const noexcept = 0;
+  virtual Status do_probe() noexcept = 0;
+  virtual std::uint8_t do_identity_read() const noexcept = 0;
+  /// kInvalidArgument (or kUnsupported) for a configuration the chip cannot
+  /// take; touches neither the bus nor the driver's state.
+  virtual Status do_check_config(const AccelConfig& config) const noexcept = 0;
+  /// Writes a configuration do_check_config() accepted.
+  virtual Status do_configure(const AccelConfig& config) noexcept = 0;
+  virtual Result<bool> do_data_ready() noexcept = 0;
+  virtual Status do_read(RawSample& out) noexcept = 0;
+  virtual Result<std::size_t> do_read_fifo(RawSample* out, std::size_t capacity) noexcept = 0;
+  virtual Status do_self_test(SelfTestReport& report) noexcept = 0;
+  /// A chip without a thermometer overrides neither of these two.
+  virtual bool do_has_thermometer() const noexcept { return false; }
+  /// Called only when do_has_thermometer() is true.
+  virtual Status do_read_temperature(float& /*celsius*/) noexcept {
+    return refuse(impl::Refusal::kNoThermometer);
+  }
+  virtual Status do_verify_configuration() noexcept = 0;
+  virtual double do_g_per_count() const noexcept = 0;
+  virtual float do_rate_hz() const noexcept = 0;
+  virtual OutputLimits do_output_limits() const noexcept = 0;
+  virtual std::size_t do_fifo_capacity() const noexcept = 0;
+
+  Status refuse(impl::Refusal why) const noexcept { return impl::refusal(do_chip(), why); }
+
+  AccelConfig config_{};
+  bool configured_ = false;
 };
 
 /// Bus timeout of one driver transaction.

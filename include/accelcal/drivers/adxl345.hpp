@@ -1,48 +1,7 @@
 // SPDX-License-Identifier: MIT
 // accelcal: Adxl345, the Accelerometer driver of the Analog Devices ADXL345
-// (3-axis, ±2/4/8/16 g, I2C or 4-wire SPI, 32-level FIFO, no thermometer).
-//
-// Register facts are from the ADXL345 data sheet (Analog Devices, Rev. E):
-// "Register Map" (Table 19) and "Register Definitions", "Serial
-// Communications", "FIFO", "Self-Test" (Tables 14 and 15) and the
-// specifications (Table 1). Each constant below names its source.
-//
-// Bus framing (see register_bus.hpp, which sends `first` verbatim):
-//   I2C  first = reg for reads and writes; bursts auto-increment. Address
-//        0x53 with SDO/ALT ADDRESS low, 0x1D with it high; CS tied high
-//        selects I2C ("Serial Communications", I2C).
-//   SPI  4-wire, mode 3 (CPOL = 1, CPHA = 1), at most 5 MHz; first =
-//        (read ? 0x80 : 0) | (n > 1 ? 0x40 : 0) | reg: bit 7 R/W, bit 6 MB
-//        (multiple bytes), bits 5:0 the address ("Serial Communications",
-//        SPI, Figures 37 to 39).
-//
-// What configure() writes: standby, interrupts off, FIFO bypassed (which
-// empties it), BW_RATE with the nearest rate code (normal power),
-// DATA_FORMAT = FULL_RES | range (right-justified, sign-extended, interrupts
-// active high, 4-wire SPI), INT_MAP = 0 (every interrupt on INT1),
-// INT_ENABLE = DATA_READY when asked, FIFO_CTL = stream when asked, then
-// POWER_CTL = Measure and one read of the data registers, which clears
-// DATA_READY (and so lets the level-triggered INT1 rise on the next sample).
-//
-// In full resolution the scale factor is 3.9 mg/LSB (256 LSB/g, Table 1,
-// "Sensitivity ... full resolution") on every range, so g_per_count() is
-// 1/256 whatever the range; the range only sets where the output clips.
-//
-// With the FIFO on (stream mode), the data registers show the oldest FIFO
-// entry and each read of them pops it ("FIFO", "Retrieving Data from FIFO"):
-// read() then returns the oldest sample, not the latest; use read_fifo().
-//
-// Self-test (self_test()): the data sheet's procedure ("Self-Test"; Table 1,
-// "Self-test output change" note): ±16 g full resolution, 100 Hz, normal
-// power, average samples with SELF_TEST off and on, change = on − off, each
-// axis within Table 15's limits (in LSB for ±2 g 10-bit or full resolution,
-// i.e. 3.9 mg/LSB): X +50..+540, Y −540..−50, Z +75..+875 LSB. THE LIMITS
-// ARE FOR VS = 2.5 V (TA = 25 °C, VDD I/O = 1.8 V). The electrostatic force
-// grows with VS²: Table 14 scales them by 1.77 (X, Y) and 1.47 (Z) at
-// 3.3 V, so a part on a 3.3 V board may fail the 2.5 V maxima while
-// healthy; the report carries the 2.5 V limits and the measured change.
-//
-// No heap, no exceptions, no RTTI; a few bytes of state.
+// (ADXL345 data sheet, Rev. E; each constant names its table or section).
+// What it writes, self-test limits, quirks: docs/drivers.md, "ADXL345".
 #pragma once
 
 #include <chrono>
@@ -54,6 +13,7 @@
 #include "accelcal/drivers/register_bus.hpp"
 #include "accelcal/result.hpp"
 #include "accelcal/status.hpp"
+#include "accelcal/try.hpp"
 
 namespace accelcal {
 
@@ -200,146 +160,6 @@ class Adxl345 final : public Accelerometer {
  public:
   Adxl345(RegisterBus& bus, Clock& clock) noexcept : bus_(&bus), clock_(&clock) {}
 
-  ChipId chip() const noexcept override { return ChipId::kAdxl345; }
-
-  Status probe() noexcept override {
-    std::uint8_t id = 0;
-    if (Status s = read_regs(adxl345_reg::kDevid, &id, 1); !s.ok()) return s;
-    identity_ = id;
-    if (id != adxl345_reg::kIdentityValue) {
-      return Status(StatusCode::kUnavailable, "adxl345: DEVID is not 0xE5 (wrong chip or wiring)");
-    }
-    return Status::Ok();
-  }
-
-  std::uint8_t identity_read() const noexcept override { return identity_; }
-
-  Status configure(const AccelConfig& config) noexcept override {
-    const int range_bits = range_bits_of(config.range_g);
-    if (range_bits < 0) {
-      return Status(StatusCode::kInvalidArgument, "adxl345: range must be 2, 4, 8 or 16 g");
-    }
-    const int code = nearest_rate_code(config.rate_hz);
-    if (code < 0) {
-      return Status(StatusCode::kInvalidArgument,
-                    "adxl345: rate outside 0.1..3200 Hz (the chip's BW_RATE table)");
-    }
-    configured_ = false;
-    const auto rate_code = static_cast<std::uint8_t>(code);
-    const auto format = static_cast<std::uint8_t>(adxl345_reg::kDataFormatFullRes |
-                                                  static_cast<std::uint8_t>(range_bits));
-    if (Status s = apply(rate_code, format, config.data_ready_interrupt, config.fifo); !s.ok()) {
-      return s;
-    }
-    config_ = config;
-    rate_code_ = rate_code;
-    data_format_ = format;
-    configured_ = true;
-    return Status::Ok();
-  }
-
-  Result<bool> data_ready() noexcept override {
-    if (!configured_) return not_configured();
-    std::uint8_t source = 0;
-    // INT_SOURCE D7: DATA_READY; reading INT_SOURCE does not clear it (the
-    // data-register read does, "Register 0x30—INT_SOURCE").
-    if (Status s = read_regs(adxl345_reg::kIntSource, &source, 1); !s.ok()) return s;
-    return (source & adxl345_reg::kIntDataReady) != 0;
-  }
-
-  Status read(RawSample* out) noexcept override {
-    if (out == nullptr) return Status(StatusCode::kInvalidArgument, "adxl345: null sample");
-    if (!configured_) return not_configured();
-    return read_sample(out);
-  }
-
-  Result<std::size_t> read_fifo(RawSample* out, std::size_t capacity) noexcept override {
-    if (out == nullptr || capacity == 0) {
-      return Status(StatusCode::kInvalidArgument, "adxl345: null or empty FIFO buffer");
-    }
-    if (!configured_ || !config_.fifo) {
-      return Status(StatusCode::kFailedPrecondition, "adxl345: FIFO not enabled by configure()");
-    }
-    std::uint8_t status = 0;
-    if (Status s = read_regs(adxl345_reg::kFifoStatus, &status, 1); !s.ok()) return s;
-    // FIFO_STATUS D5:D0: entries stored ("Register 0x39—FIFO_STATUS").
-    std::size_t entries = status & adxl345_reg::kFifoEntriesMask;
-    if (entries > capacity) entries = capacity;
-    for (std::size_t i = 0; i < entries; ++i) {
-      // One burst of the six data bytes pops one level.
-      if (Status s = read_sample(&out[i]); !s.ok()) return s;
-      clock_->sleep_for(adxl345_reg::kFifoPopDelay);
-    }
-    return entries;
-  }
-
-  Status self_test(SelfTestReport* report) noexcept override {
-    if (report == nullptr) return Status(StatusCode::kInvalidArgument, "adxl345: null report");
-    if (!configured_) return not_configured();
-    const AccelConfig saved = config_;
-    float off[3] = {0.0F, 0.0F, 0.0F};
-    float on[3] = {0.0F, 0.0F, 0.0F};
-    Status s = run_self_test(off, on);
-    // Restore the configuration whatever happened (best effort after a
-    // bus failure; the first failure is the one reported).
-    const Status restored = configure(saved);
-    if (!s.ok()) return s;
-    if (!restored.ok()) return restored;
-    bool passed = true;
-    for (int axis = 0; axis < 3; ++axis) {
-      const float change = (on[axis] - off[axis]) / adxl345_reg::kCountsPerG;
-      const float lo = adxl345_reg::kSelfTestMinLsb[axis] / adxl345_reg::kCountsPerG;
-      const float hi = adxl345_reg::kSelfTestMaxLsb[axis] / adxl345_reg::kCountsPerG;
-      report->change_g[axis] = change;
-      report->min_g[axis] = lo;
-      report->max_g[axis] = hi;
-      if (!(change >= lo && change <= hi)) passed = false;
-    }
-    report->passed = passed;
-    if (!passed) {
-      return Status(StatusCode::kOutOfRange,
-                    "adxl345: self-test change outside the data sheet's limits (VS = 2.5 V)");
-    }
-    return Status::Ok();
-  }
-
-  bool has_thermometer() const noexcept override { return false; }
-
-  Status read_temperature(float* celsius) noexcept override {
-    (void)celsius;
-    return Status(StatusCode::kUnsupported, "adxl345: no thermometer");
-  }
-
-  Status verify_configuration() noexcept override {
-    if (!configured_) return not_configured();
-    std::uint8_t format = 0;
-    if (Status s = read_regs(adxl345_reg::kDataFormat, &format, 1); !s.ok()) return s;
-    // configure() always sets FULL_RES, so the power-on 0x00 means a reset.
-    if (format == adxl345_reg::kDataFormatReset) {
-      return Status(StatusCode::kFailedPrecondition, "configuration lost (chip reset?)");
-    }
-    if (format != data_format_) {
-      return Status(StatusCode::kFailedPrecondition,
-                    "adxl345: DATA_FORMAT changed behind the driver");
-    }
-    return Status::Ok();
-  }
-
-  double g_per_count() const noexcept override {
-    return configured_ ? adxl345_reg::kGPerCountFullRes : 0.0;
-  }
-  float rate_hz() const noexcept override {
-    return configured_ ? adxl345_reg::kRateHz[rate_code_] : 0.0F;
-  }
-  std::uint8_t range_g() const noexcept override { return configured_ ? config_.range_g : 0; }
-  /// Full resolution: 10 bits at ±2 g, one more per range step (Table 1).
-  OutputLimits output_limits() const noexcept override {
-    if (!configured_) return {};
-    const auto range_bits = static_cast<unsigned>(range_bits_of(config_.range_g));
-    return output_limits_of(10U + range_bits, std::int32_t{config_.range_g} * 256);
-  }
-  std::size_t fifo_capacity() const noexcept override { return adxl345_reg::kFifoDepth; }
-
   /// The BW_RATE rate code `rate_hz` maps to (nearest by ratio), or −1 when
   /// it is not finite and positive or beyond the table by more than
   /// kRateTolerance.
@@ -364,15 +184,122 @@ class Adxl345 final : public Accelerometer {
   }
 
  private:
+  ChipId do_chip() const noexcept override { return ChipId::kAdxl345; }
+
+  Status do_probe() noexcept override {
+    std::uint8_t id = 0;
+    ACCELCAL_TRY(read_regs(adxl345_reg::kDevid, &id, 1));
+    identity_ = id;
+    if (id != adxl345_reg::kIdentityValue) {
+      return Status(StatusCode::kUnavailable, "adxl345: DEVID is not 0xE5 (wrong chip or wiring)");
+    }
+    return Status::Ok();
+  }
+
+  std::uint8_t do_identity_read() const noexcept override { return identity_; }
+
+  Status do_check_config(const AccelConfig& config) const noexcept override {
+    if (range_bits_of(config.range_g) < 0) {
+      return Status(StatusCode::kInvalidArgument, "adxl345: range must be 2, 4, 8 or 16 g");
+    }
+    if (nearest_rate_code(config.rate_hz) < 0) {
+      return Status(StatusCode::kInvalidArgument,
+                    "adxl345: rate outside 0.1..3200 Hz (the chip's BW_RATE table)");
+    }
+    return Status::Ok();
+  }
+
+  Status do_configure(const AccelConfig& config) noexcept override {
+    const auto rate_code = static_cast<std::uint8_t>(nearest_rate_code(config.rate_hz));
+    const auto format = static_cast<std::uint8_t>(
+        adxl345_reg::kDataFormatFullRes | static_cast<std::uint8_t>(range_bits_of(config.range_g)));
+    ACCELCAL_TRY(apply(rate_code, format, config.data_ready_interrupt, config.fifo));
+    rate_code_ = rate_code;
+    data_format_ = format;
+    return Status::Ok();
+  }
+
+  Result<bool> do_data_ready() noexcept override {
+    std::uint8_t source = 0;
+    // INT_SOURCE D7: DATA_READY; reading INT_SOURCE does not clear it (the
+    // data-register read does, "Register 0x30—INT_SOURCE").
+    ACCELCAL_TRY(read_regs(adxl345_reg::kIntSource, &source, 1));
+    return (source & adxl345_reg::kIntDataReady) != 0;
+  }
+
+  Status do_read(RawSample& out) noexcept override { return read_sample(&out); }
+
+  Result<std::size_t> do_read_fifo(RawSample* out, std::size_t capacity) noexcept override {
+    std::uint8_t status = 0;
+    ACCELCAL_TRY(read_regs(adxl345_reg::kFifoStatus, &status, 1));
+    // FIFO_STATUS D5:D0: entries stored ("Register 0x39—FIFO_STATUS").
+    std::size_t entries = status & adxl345_reg::kFifoEntriesMask;
+    if (entries > capacity) entries = capacity;
+    for (std::size_t i = 0; i < entries; ++i) {
+      // One burst of the six data bytes pops one level.
+      ACCELCAL_TRY(read_sample(&out[i]));
+      clock_->sleep_for(adxl345_reg::kFifoPopDelay);
+    }
+    return entries;
+  }
+
+  Status do_self_test(SelfTestReport& report) noexcept override {
+    const AccelConfig saved = config();
+    float off[3] = {0.0F, 0.0F, 0.0F};
+    float on[3] = {0.0F, 0.0F, 0.0F};
+    const Status measured = run_self_test(off, on);
+    // Restore the configuration whatever happened (best effort after a
+    // bus failure; the first failure is the one reported).
+    const Status restored = configure(saved);
+    ACCELCAL_TRY(measured);
+    ACCELCAL_TRY(restored);
+    bool passed = true;
+    for (int axis = 0; axis < 3; ++axis) {
+      const float change = (on[axis] - off[axis]) / adxl345_reg::kCountsPerG;
+      const float lo = adxl345_reg::kSelfTestMinLsb[axis] / adxl345_reg::kCountsPerG;
+      const float hi = adxl345_reg::kSelfTestMaxLsb[axis] / adxl345_reg::kCountsPerG;
+      report.change_g[axis] = change;
+      report.min_g[axis] = lo;
+      report.max_g[axis] = hi;
+      if (!(change >= lo && change <= hi)) passed = false;
+    }
+    report.passed = passed;
+    if (!passed) {
+      return Status(StatusCode::kOutOfRange,
+                    "adxl345: self-test change outside the data sheet's limits (VS = 2.5 V)");
+    }
+    return Status::Ok();
+  }
+
+  Status do_verify_configuration() noexcept override {
+    std::uint8_t format = 0;
+    ACCELCAL_TRY(read_regs(adxl345_reg::kDataFormat, &format, 1));
+    // configure() always sets FULL_RES, so the power-on 0x00 means a reset.
+    if (format == adxl345_reg::kDataFormatReset) {
+      return Status(StatusCode::kFailedPrecondition, "adxl345: configuration lost (chip reset?)");
+    }
+    if (format != data_format_) {
+      return Status(StatusCode::kFailedPrecondition,
+                    "adxl345: DATA_FORMAT changed behind the driver");
+    }
+    return Status::Ok();
+  }
+
+  double do_g_per_count() const noexcept override { return adxl345_reg::kGPerCountFullRes; }
+  float do_rate_hz() const noexcept override { return adxl345_reg::kRateHz[rate_code_]; }
+  /// Full resolution: 10 bits at ±2 g, one more per range step (Table 1).
+  OutputLimits do_output_limits() const noexcept override {
+    const std::uint8_t range_g = config().range_g;
+    const auto range_bits = static_cast<unsigned>(range_bits_of(range_g));
+    return output_limits_of(10U + range_bits, std::int32_t{range_g} * 256);
+  }
+  std::size_t do_fifo_capacity() const noexcept override { return adxl345_reg::kFifoDepth; }
+
   static constexpr int range_bits_of(std::uint8_t range_g) noexcept {
     for (int i = 0; i < 4; ++i) {
       if (adxl345_reg::kRangesG[i] == range_g) return i;
     }
     return -1;
-  }
-
-  static Status not_configured() noexcept {
-    return Status(StatusCode::kFailedPrecondition, "adxl345: configure() first");
   }
 
   Status read_regs(std::uint8_t reg, std::uint8_t* out, std::size_t n) noexcept {
@@ -398,7 +325,7 @@ class Adxl345 final : public Accelerometer {
   /// sign-extended in full resolution ("Register 0x32 to Register 0x37").
   Status read_sample(RawSample* out) noexcept {
     std::uint8_t b[adxl345_reg::kDataBytes] = {};
-    if (Status s = read_regs(adxl345_reg::kDatax0, b, adxl345_reg::kDataBytes); !s.ok()) return s;
+    ACCELCAL_TRY(read_regs(adxl345_reg::kDatax0, b, adxl345_reg::kDataBytes));
     out->x = to_int16(b[0], b[1]);
     out->y = to_int16(b[2], b[3]);
     out->z = to_int16(b[4], b[5]);
@@ -417,24 +344,24 @@ class Adxl345 final : public Accelerometer {
   Status apply(std::uint8_t rate_code, std::uint8_t format, bool data_ready_int,
                bool fifo) noexcept {
     using namespace adxl345_reg;
-    if (Status s = write_reg(kPowerCtl, 0x00); !s.ok()) return s;   // standby
-    if (Status s = write_reg(kIntEnable, 0x00); !s.ok()) return s;  // no interrupts meanwhile
-    if (Status s = write_reg(kFifoCtl, kFifoModeBypass); !s.ok()) return s;  // empties the FIFO
-    if (Status s = write_reg(kBwRate, rate_code); !s.ok()) return s;         // normal power
-    if (Status s = write_reg(kDataFormat, format); !s.ok()) return s;
+    ACCELCAL_TRY(write_reg(kPowerCtl, 0x00));            // standby
+    ACCELCAL_TRY(write_reg(kIntEnable, 0x00));           // no interrupts meanwhile
+    ACCELCAL_TRY(write_reg(kFifoCtl, kFifoModeBypass));  // empties the FIFO
+    ACCELCAL_TRY(write_reg(kBwRate, rate_code));         // normal power
+    ACCELCAL_TRY(write_reg(kDataFormat, format));
     // INT_MAP before INT_ENABLE (Register 0x2E note): 0 routes all to INT1.
-    if (Status s = write_reg(kIntMap, 0x00); !s.ok()) return s;
+    ACCELCAL_TRY(write_reg(kIntMap, 0x00));
     if (fifo) {
       const auto ctl = static_cast<std::uint8_t>(kFifoModeStream | kFifoWatermark);
-      if (Status s = write_reg(kFifoCtl, ctl); !s.ok()) return s;
+      ACCELCAL_TRY(write_reg(kFifoCtl, ctl));
     }
-    if (Status s = write_reg(kPowerCtl, kPowerCtlMeasure); !s.ok()) return s;
+    ACCELCAL_TRY(write_reg(kPowerCtl, kPowerCtlMeasure));
     // Discard stale data: the read clears DATA_READY. Only then is the
     // interrupt enabled, so INT1 (level-triggered) rises on the first fresh
     // sample and not at once for an old one (the first sample comes 1.1 ms
     // + 1/ODR after Measure, Table 1 "Turn-On Time").
     RawSample stale;
-    if (Status s = read_sample(&stale); !s.ok()) return s;
+    ACCELCAL_TRY(read_sample(&stale));
     if (data_ready_int) return write_reg(kIntEnable, kIntDataReady);
     return Status::Ok();
   }
@@ -445,7 +372,7 @@ class Adxl345 final : public Accelerometer {
     const std::chrono::microseconds poll = period / 8;
     for (int attempt = 0; attempt < 40; ++attempt) {
       std::uint8_t source = 0;
-      if (Status s = read_regs(adxl345_reg::kIntSource, &source, 1); !s.ok()) return s;
+      ACCELCAL_TRY(read_regs(adxl345_reg::kIntSource, &source, 1));
       if ((source & adxl345_reg::kIntDataReady) != 0) return read_sample(out);
       clock_->sleep_for(poll);
     }
@@ -455,9 +382,9 @@ class Adxl345 final : public Accelerometer {
   Status average(float mean[3], std::chrono::microseconds period) noexcept {
     long sum[3] = {0, 0, 0};
     RawSample sample;
-    if (Status s = read_sample(&sample); !s.ok()) return s;  // discard the settling one
+    ACCELCAL_TRY(read_sample(&sample));  // discard the settling one
     for (int i = 0; i < adxl345_reg::kSelfTestSamples; ++i) {
-      if (Status s = read_fresh(&sample, period); !s.ok()) return s;
+      ACCELCAL_TRY(read_fresh(&sample, period));
       sum[0] += sample.x;
       sum[1] += sample.y;
       sum[2] += sample.z;
@@ -476,22 +403,20 @@ class Adxl345 final : public Accelerometer {
     const auto format = static_cast<std::uint8_t>(kDataFormatFullRes | kSelfTestRangeBits);
     const auto format_st = static_cast<std::uint8_t>(format | kDataFormatSelfTest);
     const std::chrono::microseconds period{10000};  // 100 Hz
-    if (Status s = apply(kSelfTestRateCode, format, false, false); !s.ok()) return s;
+    ACCELCAL_TRY(apply(kSelfTestRateCode, format, false, false));
     clock_->sleep_for(kSelfTestSettle);
-    if (Status s = average(off, period); !s.ok()) return s;
-    if (Status s = write_reg(kDataFormat, format_st); !s.ok()) return s;
+    ACCELCAL_TRY(average(off, period));
+    ACCELCAL_TRY(write_reg(kDataFormat, format_st));
     clock_->sleep_for(kSelfTestSettle);
-    if (Status s = average(on, period); !s.ok()) return s;
+    ACCELCAL_TRY(average(on, period));
     return write_reg(kDataFormat, format);
   }
 
   RegisterBus* bus_;
   Clock* clock_;
-  AccelConfig config_{};
   std::uint8_t identity_ = 0;
   std::uint8_t rate_code_ = adxl345_reg::kBwRateReset;
   std::uint8_t data_format_ = adxl345_reg::kDataFormatReset;
-  bool configured_ = false;
 };
 
 }  // namespace accelcal

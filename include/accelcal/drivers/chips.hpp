@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: MIT
-// accelcal: the chips accelcal drives, by ChipId: their identity values and
+// accelcal: the chips accelcal drives, by ChipId: their identity values,
 // default I2C addresses (facts from each driver's header, where the data
-// sheet is cited).
+// sheet is cited), and AnyAccelerometer, the driver of a chip chosen at run time.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <new>
+#include <type_traits>
 
 #include "accelcal/drivers/accelerometer.hpp"
 #include "accelcal/drivers/adxl345.hpp"
@@ -39,5 +42,37 @@ constexpr std::uint8_t default_i2c_address(ChipId chip) noexcept {
 constexpr bool has_spi(ChipId chip) noexcept {
   return chip != ChipId::kMpu6050;
 }
+
+/// The driver of one chip chosen at run time, held in place (no heap):
+/// an Adxl345, Mpu6050 or Lis3dh on `bus` and `clock`, used as an
+/// Accelerometer. `chip` must be one of ChipId's values.
+class AnyAccelerometer {
+ public:
+  AnyAccelerometer(ChipId chip, RegisterBus& bus, Clock& clock) noexcept {
+    switch (chip) {
+      case ChipId::kAdxl345: active_ = new (storage_) Adxl345(bus, clock); break;
+      case ChipId::kMpu6050: active_ = new (storage_) Mpu6050(bus, clock); break;
+      case ChipId::kLis3dh: active_ = new (storage_) Lis3dh(bus, clock); break;
+    }
+  }
+  // get() points into this object: it cannot move.
+  AnyAccelerometer(const AnyAccelerometer&) = delete;
+  AnyAccelerometer& operator=(const AnyAccelerometer&) = delete;
+
+  Accelerometer& get() noexcept { return *active_; }
+  const Accelerometer& get() const noexcept { return *active_; }
+
+ private:
+  // The drivers own nothing, so the storage needs no destructor call.
+  static_assert(std::is_trivially_destructible<Adxl345>::value &&
+                    std::is_trivially_destructible<Mpu6050>::value &&
+                    std::is_trivially_destructible<Lis3dh>::value,
+                "AnyAccelerometer never runs a driver's destructor");
+  static constexpr std::size_t kSize = sizeof(Adxl345) > sizeof(Mpu6050) ? sizeof(Adxl345)
+                                                                         : sizeof(Mpu6050);
+  alignas(Adxl345) alignas(Mpu6050) alignas(
+      Lis3dh) unsigned char storage_[kSize > sizeof(Lis3dh) ? kSize : sizeof(Lis3dh)];
+  Accelerometer* active_ = nullptr;
+};
 
 }  // namespace accelcal

@@ -1,30 +1,7 @@
 // SPDX-License-Identifier: MIT
-// accelcal: the STMicroelectronics LIS3DH driver (I2C and SPI).
-//
-// Register facts are from the LIS3DH data sheet, DocID17530 Rev 2 (December
-// 2016), "MEMS digital output motion sensor: ultra-low-power high-performance
-// 3-axis nano accelerometer", cited below as "DS" with the section or table;
-// the self-test procedure follows ST's application note AN3308 (LIS3DH), whose
-// steps the data sheet's section 3.2.2 leaves open.
-//
-// What configure() puts into the chip:
-//   CTRL_REG1  ODR code of the nearest rate (normal / high-resolution table,
-//              LPen = 0), X, Y and Z enabled.
-//   CTRL_REG3  I1_ZYXDA when data_ready_interrupt (data ready on INT1).
-//   CTRL_REG4  BDU, FS of the range, HR (12-bit high-resolution: the finest
-//              resolution the LIS3DH has), BLE = 0 (little-endian), ST = 00.
-//   CTRL_REG5  FIFO_EN when fifo.
-//   CTRL_REG6  INT_POLARITY = 0: INT1 active high.
-//   FIFO_CTRL_REG  bypass (which empties the FIFO), then stream when fifo.
-//
-// Data: OUT_X_L (0x28) .. OUT_Z_H (0x2D), little-endian, left-justified in 16
-// bits; in high-resolution mode the top 12 bits carry the sample (DS 3.2.1,
-// operating mode selection table), so read() shifts right by 4 and
-// sign-extends. With fifo = true the output registers show the oldest FIFO
-// entry and reading them pops it (AN3308, "FIFO"), so read() then returns the
-// oldest stored sample.
-//
-// No heap, no exceptions, no RTTI: core code (see accelerometer.hpp).
+// accelcal: Lis3dh, the Accelerometer driver of the STMicroelectronics LIS3DH
+// (cited below as "DS": data sheet DocID17530 Rev 2; self-test per AN3308).
+// What it writes, data layout, self-test: docs/drivers.md, "LIS3DH".
 #pragma once
 
 #include <chrono>
@@ -36,6 +13,7 @@
 #include "accelcal/drivers/register_bus.hpp"
 #include "accelcal/result.hpp"
 #include "accelcal/status.hpp"
+#include "accelcal/try.hpp"
 
 namespace accelcal {
 
@@ -220,190 +198,6 @@ class Lis3dh final : public Accelerometer {
  public:
   Lis3dh(RegisterBus& bus, Clock& clock) noexcept : bus_(&bus), clock_(&clock) {}
 
-  ChipId chip() const noexcept override { return ChipId::kLis3dh; }
-
-  Status probe() noexcept override {
-    std::uint8_t id = 0;
-    if (Status s = read_regs(lis3dh_reg::kWhoAmI, &id, 1); !s.ok()) return s;
-    identity_ = id;
-    if (id != lis3dh_reg::kIdentityValue) {
-      return Status(StatusCode::kUnavailable, "lis3dh: WHO_AM_I is not 0x33 (wrong chip?)");
-    }
-    return Status::Ok();
-  }
-  std::uint8_t identity_read() const noexcept override { return identity_; }
-
-  Status configure(const AccelConfig& config) noexcept override {
-    std::uint8_t fs = 0;
-    if (!range_code(config.range_g, &fs)) {
-      return Status(StatusCode::kInvalidArgument, "lis3dh: range must be 2, 4, 8 or 16 g");
-    }
-    std::size_t rate_index = 0;
-    if (!nearest_rate(config.rate_hz, &rate_index)) {
-      return Status(StatusCode::kInvalidArgument, "lis3dh: rate outside 1..1344 Hz");
-    }
-    using namespace lis3dh_reg;
-    configured_ = false;
-    const auto ctrl1 = static_cast<std::uint8_t>(
-        static_cast<unsigned>(kRates[rate_index].code << kOdrShift) | kXyzEnable);
-    const auto ctrl4 =
-        static_cast<std::uint8_t>(kBdu | static_cast<unsigned>(fs << kFsShift) | kHr);
-    // Stop measuring while the mode changes (ODR = 0000: power-down).
-    if (Status s = write_reg(kCtrlReg1, kXyzEnable); !s.ok()) return s;
-    // CTRL_REG2 = 0: high-pass filter bypassed (DS, CTRL_REG2).
-    if (Status s = write_reg(kCtrlReg2, 0x00); !s.ok()) return s;
-    if (Status s = write_reg(kCtrlReg3, config.data_ready_interrupt ? kI1Zyxda : 0x00); !s.ok()) {
-      return s;
-    }
-    if (Status s = write_reg(kCtrlReg4, ctrl4); !s.ok()) return s;
-    if (Status s = write_reg(kCtrlReg5, config.fifo ? kFifoEn : 0x00); !s.ok()) return s;
-    if (Status s = write_reg(kCtrlReg6, 0x00); !s.ok()) return s;
-    // Bypass mode empties the FIFO; stream mode then keeps the newest 32
-    // samples, dropping the oldest (AN3308, "FIFO": bypass and stream modes).
-    if (Status s = write_reg(kFifoCtrlReg, kFifoBypass); !s.ok()) return s;
-    if (config.fifo) {
-      if (Status s = write_reg(kFifoCtrlReg, kFifoStream); !s.ok()) return s;
-    }
-    if (Status s = write_reg(kCtrlReg1, ctrl1); !s.ok()) return s;
-    config_ = config;
-    ctrl1_ = ctrl1;
-    ctrl4_ = ctrl4;
-    shift_ = kHrShift;
-    range_g_ = config.range_g;
-    rate_hz_ = kRates[rate_index].hz;
-    g_per_count_ = kHrSensitivityMg[fs] * 1e-3;
-    // Discard stale data: one read of the outputs clears ZYXDA, so the
-    // level-triggered INT1 can rise again on the next sample. Configured
-    // only once that worked: a failed configure() leaves the driver unusable.
-    std::uint8_t stale[6];
-    if (Status s = read_regs(kOutXL, stale, sizeof(stale)); !s.ok()) return s;
-    configured_ = true;
-    return Status::Ok();
-  }
-
-  Result<bool> data_ready() noexcept override {
-    if (!configured_) return not_configured();
-    std::uint8_t status = 0;
-    if (Status s = read_regs(lis3dh_reg::kStatusReg, &status, 1); !s.ok()) return s;
-    return (status & lis3dh_reg::kZyxda) != 0;
-  }
-
-  Status read(RawSample* out) noexcept override {
-    if (!configured_) return not_configured();
-    if (out == nullptr) return Status(StatusCode::kInvalidArgument, "lis3dh: null sample");
-    std::uint8_t b[6];
-    if (Status s = read_regs(lis3dh_reg::kOutXL, b, sizeof(b)); !s.ok()) return s;
-    *out = decode(b, shift_);
-    return Status::Ok();
-  }
-
-  Result<std::size_t> read_fifo(RawSample* out, std::size_t capacity) noexcept override {
-    if (!configured_ || !config_.fifo) {
-      return Status(StatusCode::kFailedPrecondition, "lis3dh: FIFO not configured");
-    }
-    if (out == nullptr || capacity == 0) {
-      return Status(StatusCode::kInvalidArgument, "lis3dh: no room for FIFO samples");
-    }
-    using namespace lis3dh_reg;
-    std::uint8_t src = 0;
-    if (Status s = read_regs(kFifoSrcReg, &src, 1); !s.ok()) return s;
-    std::size_t level = 0;
-    if ((src & kFifoOvrn) != 0) {
-      level = kFifoDepth;  // full: FSS cannot count the 32nd level
-    } else if ((src & kFifoEmpty) == 0) {
-      level = static_cast<std::size_t>(src & kFifoFssMask);
-    }
-    const std::size_t n = level < capacity ? level : capacity;
-    if (n == 0) return std::size_t{0};
-    // With the FIFO enabled, auto-increment wraps from OUT_Z_H back to
-    // OUT_X_L and each OUT_Z_H read pops one level (AN3308, "Retrieving data
-    // from FIFO"): all n samples come in one burst.
-    std::uint8_t b[kFifoDepth * 6];
-    if (Status s = read_regs(kOutXL, b, n * 6); !s.ok()) return s;
-    for (std::size_t i = 0; i < n; ++i) out[i] = decode(b + 6 * i, shift_);
-    return n;
-  }
-
-  /// The procedure of AN3308 for the limits of DS Table 4: ±2 g, normal
-  /// (10-bit) mode, 50 Hz, BDU; 90 ms to settle, one sample discarded, five
-  /// averaged, first with ST = 00 and then with self-test 0 (ST = 01);
-  /// change = on − off must lie in 17..360 LSb (0.068..1.44 g) on every
-  /// axis. FIFO and interrupts are off meanwhile; configure() with the saved
-  /// configuration restores the rest (and leaves ST = 00).
-  Status self_test(SelfTestReport* report) noexcept override {
-    if (!configured_) return not_configured();
-    if (report == nullptr) return Status(StatusCode::kInvalidArgument, "lis3dh: null report");
-    using namespace lis3dh_reg;
-    const AccelConfig saved = config_;
-    float off[3] = {0.0F, 0.0F, 0.0F};
-    float on[3] = {0.0F, 0.0F, 0.0F};
-    Status st = self_test_setup();
-    if (st.ok()) st = self_test_average(off);
-    if (st.ok()) st = write_reg(kCtrlReg4, static_cast<std::uint8_t>(kBdu | kSelfTest0));
-    if (st.ok()) st = self_test_average(on);
-    // Self-test off first, then the caller's configuration, whatever happened.
-    const Status st_off = write_reg(kCtrlReg4, kBdu);
-    const Status restored = configure(saved);
-    if (!st.ok()) return st;
-    if (!st_off.ok()) return st_off;
-    if (!restored.ok()) return restored;
-    constexpr float kNormalG = 4.0e-3F;  // 4 mg/LSb at ±2 g, normal mode (DS Table 4)
-    bool passed = true;
-    for (int i = 0; i < 3; ++i) {
-      report->change_g[i] = (on[i] - off[i]) * kNormalG;
-      report->min_g[i] = kSelfTestMinG;
-      report->max_g[i] = kSelfTestMaxG;
-      if (!(report->change_g[i] >= kSelfTestMinG && report->change_g[i] <= kSelfTestMaxG)) {
-        passed = false;
-      }
-    }
-    report->passed = passed;
-    if (!passed) {
-      return Status(StatusCode::kOutOfRange, "lis3dh: self-test change outside 17..360 LSb");
-    }
-    return Status::Ok();
-  }
-
-  /// False: the LIS3DH's temperature sensor (TEMP_EN, read through ADC3,
-  /// DS 2.2 Table 5, and 3.2.3) gives only a relative change of about 1 digit/°C
-  /// with no specified absolute offset, so it cannot report degrees Celsius.
-  bool has_thermometer() const noexcept override { return false; }
-  Status read_temperature(float* celsius) noexcept override {
-    (void)celsius;
-    return Status(StatusCode::kUnsupported,
-                  "lis3dh: temperature sensor is relative only (no absolute offset)");
-  }
-
-  /// Reads CTRL_REG1 and CTRL_REG4 back (one burst would also do, but the
-  /// two single reads keep the first bytes simple to check).
-  Status verify_configuration() noexcept override {
-    if (!configured_) return not_configured();
-    using namespace lis3dh_reg;
-    std::uint8_t ctrl1 = 0;
-    if (Status s = read_regs(kCtrlReg1, &ctrl1, 1); !s.ok()) return s;
-    std::uint8_t ctrl4 = 0;
-    if (Status s = read_regs(kCtrlReg4, &ctrl4, 1); !s.ok()) return s;
-    if (ctrl1 == kCtrlReg1Default || (ctrl1 & kOdrMask) == 0) {
-      return Status(StatusCode::kFailedPrecondition, "configuration lost (chip reset?)");
-    }
-    if (ctrl1 != ctrl1_ || ctrl4 != ctrl4_) {
-      return Status(StatusCode::kFailedPrecondition, "lis3dh: configuration registers changed");
-    }
-    return Status::Ok();
-  }
-
-  double g_per_count() const noexcept override { return configured_ ? g_per_count_ : 0.0; }
-  float rate_hz() const noexcept override { return configured_ ? rate_hz_ : 0.0F; }
-  std::uint8_t range_g() const noexcept override { return configured_ ? range_g_ : 0; }
-  /// High resolution: 12 bits; at ±16 g its 12 mg/digit reach 1333 counts.
-  OutputLimits output_limits() const noexcept override {
-    if (!configured_) return {};
-    std::size_t fs = 0;
-    while (fs + 1 < lis3dh_reg::kRangeCount && lis3dh_reg::kRangesG[fs] != range_g_) ++fs;
-    return output_limits_of(16U - lis3dh_reg::kHrShift, lis3dh_reg::kHrFullScaleCounts[fs]);
-  }
-  std::size_t fifo_capacity() const noexcept override { return lis3dh_reg::kFifoDepth; }
-
   /// The first byte for a read of `n` bytes at `reg` on `kind`
   /// (register_bus.hpp table; DS 6.1.1 and 6.2).
   static constexpr std::uint8_t read_first(BusKind kind, std::uint8_t reg, std::size_t n) noexcept {
@@ -443,9 +237,169 @@ class Lis3dh final : public Accelerometer {
   }
 
  private:
-  static Status not_configured() noexcept {
-    return Status(StatusCode::kFailedPrecondition, "lis3dh: configure() first");
+  ChipId do_chip() const noexcept override { return ChipId::kLis3dh; }
+
+  Status do_probe() noexcept override {
+    std::uint8_t id = 0;
+    ACCELCAL_TRY(read_regs(lis3dh_reg::kWhoAmI, &id, 1));
+    identity_ = id;
+    if (id != lis3dh_reg::kIdentityValue) {
+      return Status(StatusCode::kUnavailable, "lis3dh: WHO_AM_I is not 0x33 (wrong chip?)");
+    }
+    return Status::Ok();
   }
+  std::uint8_t do_identity_read() const noexcept override { return identity_; }
+
+  Status do_check_config(const AccelConfig& config) const noexcept override {
+    std::uint8_t fs = 0;
+    if (!range_code(config.range_g, &fs)) {
+      return Status(StatusCode::kInvalidArgument, "lis3dh: range must be 2, 4, 8 or 16 g");
+    }
+    std::size_t rate_index = 0;
+    if (!nearest_rate(config.rate_hz, &rate_index)) {
+      return Status(StatusCode::kInvalidArgument, "lis3dh: rate outside 1..1344 Hz");
+    }
+    return Status::Ok();
+  }
+
+  Status do_configure(const AccelConfig& config) noexcept override {
+    std::uint8_t fs = 0;
+    (void)range_code(config.range_g, &fs);
+    std::size_t rate_index = 0;
+    (void)nearest_rate(config.rate_hz, &rate_index);
+    using namespace lis3dh_reg;
+    const auto ctrl1 = static_cast<std::uint8_t>(
+        static_cast<unsigned>(kRates[rate_index].code << kOdrShift) | kXyzEnable);
+    const auto ctrl4 =
+        static_cast<std::uint8_t>(kBdu | static_cast<unsigned>(fs << kFsShift) | kHr);
+    // Stop measuring while the mode changes (ODR = 0000: power-down).
+    ACCELCAL_TRY(write_reg(kCtrlReg1, kXyzEnable));
+    // CTRL_REG2 = 0: high-pass filter bypassed (DS, CTRL_REG2).
+    ACCELCAL_TRY(write_reg(kCtrlReg2, 0x00));
+    ACCELCAL_TRY(write_reg(kCtrlReg3, config.data_ready_interrupt ? kI1Zyxda : 0x00));
+    ACCELCAL_TRY(write_reg(kCtrlReg4, ctrl4));
+    ACCELCAL_TRY(write_reg(kCtrlReg5, config.fifo ? kFifoEn : 0x00));
+    ACCELCAL_TRY(write_reg(kCtrlReg6, 0x00));
+    // Bypass mode empties the FIFO; stream mode then keeps the newest 32
+    // samples, dropping the oldest (AN3308, "FIFO": bypass and stream modes).
+    ACCELCAL_TRY(write_reg(kFifoCtrlReg, kFifoBypass));
+    if (config.fifo) {
+      ACCELCAL_TRY(write_reg(kFifoCtrlReg, kFifoStream));
+    }
+    ACCELCAL_TRY(write_reg(kCtrlReg1, ctrl1));
+    ctrl1_ = ctrl1;
+    ctrl4_ = ctrl4;
+    shift_ = kHrShift;
+    rate_hz_ = kRates[rate_index].hz;
+    g_per_count_ = kHrSensitivityMg[fs] * 1e-3;
+    // Discard stale data: one read of the outputs clears ZYXDA, so the
+    // level-triggered INT1 can rise again on the next sample.
+    std::uint8_t stale[6];
+    return read_regs(kOutXL, stale, sizeof(stale));
+  }
+
+  Result<bool> do_data_ready() noexcept override {
+    std::uint8_t status = 0;
+    ACCELCAL_TRY(read_regs(lis3dh_reg::kStatusReg, &status, 1));
+    return (status & lis3dh_reg::kZyxda) != 0;
+  }
+
+  Status do_read(RawSample& out) noexcept override {
+    std::uint8_t b[6];
+    ACCELCAL_TRY(read_regs(lis3dh_reg::kOutXL, b, sizeof(b)));
+    out = decode(b, shift_);
+    return Status::Ok();
+  }
+
+  Result<std::size_t> do_read_fifo(RawSample* out, std::size_t capacity) noexcept override {
+    using namespace lis3dh_reg;
+    std::uint8_t src = 0;
+    ACCELCAL_TRY(read_regs(kFifoSrcReg, &src, 1));
+    std::size_t level = 0;
+    if ((src & kFifoOvrn) != 0) {
+      level = kFifoDepth;  // full: FSS cannot count the 32nd level
+    } else if ((src & kFifoEmpty) == 0) {
+      level = static_cast<std::size_t>(src & kFifoFssMask);
+    }
+    const std::size_t n = level < capacity ? level : capacity;
+    if (n == 0) return std::size_t{0};
+    // With the FIFO enabled, auto-increment wraps from OUT_Z_H back to
+    // OUT_X_L and each OUT_Z_H read pops one level (AN3308, "Retrieving data
+    // from FIFO"): all n samples come in one burst.
+    std::uint8_t b[kFifoDepth * 6];
+    ACCELCAL_TRY(read_regs(kOutXL, b, n * 6));
+    for (std::size_t i = 0; i < n; ++i) out[i] = decode(b + 6 * i, shift_);
+    return n;
+  }
+
+  /// The procedure of AN3308 for the limits of DS Table 4: ±2 g, normal
+  /// (10-bit) mode, 50 Hz, BDU; 90 ms to settle, one sample discarded, five
+  /// averaged, first with ST = 00 and then with self-test 0 (ST = 01);
+  /// change = on − off must lie in 17..360 LSb (0.068..1.44 g) on every
+  /// axis. FIFO and interrupts are off meanwhile; configure() with the saved
+  /// configuration restores the rest (and leaves ST = 00).
+  Status do_self_test(SelfTestReport& report) noexcept override {
+    using namespace lis3dh_reg;
+    const AccelConfig saved = config();
+    float off[3] = {0.0F, 0.0F, 0.0F};
+    float on[3] = {0.0F, 0.0F, 0.0F};
+    Status st = self_test_setup();
+    if (st.ok()) st = self_test_average(off);
+    if (st.ok()) st = write_reg(kCtrlReg4, static_cast<std::uint8_t>(kBdu | kSelfTest0));
+    if (st.ok()) st = self_test_average(on);
+    // Self-test off first, then the caller's configuration, whatever happened.
+    const Status st_off = write_reg(kCtrlReg4, kBdu);
+    const Status restored = configure(saved);
+    ACCELCAL_TRY(st);
+    ACCELCAL_TRY(st_off);
+    ACCELCAL_TRY(restored);
+    constexpr float kNormalG = 4.0e-3F;  // 4 mg/LSb at ±2 g, normal mode (DS Table 4)
+    bool passed = true;
+    for (int i = 0; i < 3; ++i) {
+      report.change_g[i] = (on[i] - off[i]) * kNormalG;
+      report.min_g[i] = kSelfTestMinG;
+      report.max_g[i] = kSelfTestMaxG;
+      if (!(report.change_g[i] >= kSelfTestMinG && report.change_g[i] <= kSelfTestMaxG)) {
+        passed = false;
+      }
+    }
+    report.passed = passed;
+    if (!passed) {
+      return Status(StatusCode::kOutOfRange, "lis3dh: self-test change outside 17..360 LSb");
+    }
+    return Status::Ok();
+  }
+
+  // No do_has_thermometer(): the LIS3DH's temperature sensor (TEMP_EN, read
+  // through ADC3, DS 2.2 Table 5, and 3.2.3) gives only a relative change of
+  // about 1 digit/°C with no specified absolute offset, so no degrees Celsius.
+
+  /// Reads CTRL_REG1 and CTRL_REG4 back (one burst would also do, but the
+  /// two single reads keep the first bytes simple to check).
+  Status do_verify_configuration() noexcept override {
+    using namespace lis3dh_reg;
+    std::uint8_t ctrl1 = 0;
+    ACCELCAL_TRY(read_regs(kCtrlReg1, &ctrl1, 1));
+    std::uint8_t ctrl4 = 0;
+    ACCELCAL_TRY(read_regs(kCtrlReg4, &ctrl4, 1));
+    if (ctrl1 == kCtrlReg1Default || (ctrl1 & kOdrMask) == 0) {
+      return Status(StatusCode::kFailedPrecondition, "lis3dh: configuration lost (chip reset?)");
+    }
+    if (ctrl1 != ctrl1_ || ctrl4 != ctrl4_) {
+      return Status(StatusCode::kFailedPrecondition, "lis3dh: configuration registers changed");
+    }
+    return Status::Ok();
+  }
+
+  double do_g_per_count() const noexcept override { return g_per_count_; }
+  float do_rate_hz() const noexcept override { return rate_hz_; }
+  /// High resolution: 12 bits; at ±16 g its 12 mg/digit reach 1333 counts.
+  OutputLimits do_output_limits() const noexcept override {
+    std::size_t fs = 0;
+    while (fs + 1 < lis3dh_reg::kRangeCount && lis3dh_reg::kRangesG[fs] != config().range_g) ++fs;
+    return output_limits_of(16U - lis3dh_reg::kHrShift, lis3dh_reg::kHrFullScaleCounts[fs]);
+  }
+  std::size_t do_fifo_capacity() const noexcept override { return lis3dh_reg::kFifoDepth; }
 
   static bool range_code(std::uint8_t range_g, std::uint8_t* fs) noexcept {
     for (std::size_t i = 0; i < lis3dh_reg::kRangeCount; ++i) {
@@ -484,14 +438,14 @@ class Lis3dh final : public Accelerometer {
   /// ±2 g, normal mode, 50 Hz, BDU, FIFO bypassed, no interrupts.
   Status self_test_setup() noexcept {
     using namespace lis3dh_reg;
-    if (Status s = write_reg(kCtrlReg1, kXyzEnable); !s.ok()) return s;
-    if (Status s = write_reg(kCtrlReg3, 0x00); !s.ok()) return s;
-    if (Status s = write_reg(kCtrlReg5, 0x00); !s.ok()) return s;
-    if (Status s = write_reg(kFifoCtrlReg, kFifoBypass); !s.ok()) return s;
-    if (Status s = write_reg(kCtrlReg4, kBdu); !s.ok()) return s;
+    ACCELCAL_TRY(write_reg(kCtrlReg1, kXyzEnable));
+    ACCELCAL_TRY(write_reg(kCtrlReg3, 0x00));
+    ACCELCAL_TRY(write_reg(kCtrlReg5, 0x00));
+    ACCELCAL_TRY(write_reg(kFifoCtrlReg, kFifoBypass));
+    ACCELCAL_TRY(write_reg(kCtrlReg4, kBdu));
     const auto ctrl1 = static_cast<std::uint8_t>(
         static_cast<unsigned>(kSelfTestOdrCode << kOdrShift) | kXyzEnable);
-    if (Status s = write_reg(kCtrlReg1, ctrl1); !s.ok()) return s;
+    ACCELCAL_TRY(write_reg(kCtrlReg1, ctrl1));
     shift_ = kNormalShift;
     return Status::Ok();
   }
@@ -502,7 +456,7 @@ class Lis3dh final : public Accelerometer {
     Deadline deadline(*clock_, std::chrono::microseconds(200000));
     for (;;) {
       std::uint8_t status = 0;
-      if (Status s = read_regs(lis3dh_reg::kStatusReg, &status, 1); !s.ok()) return s;
+      ACCELCAL_TRY(read_regs(lis3dh_reg::kStatusReg, &status, 1));
       if ((status & lis3dh_reg::kZyxda) != 0) return Status::Ok();
       if (deadline.expired()) {
         return Status(StatusCode::kDeadlineExceeded, "lis3dh: no sample during self-test");
@@ -516,12 +470,12 @@ class Lis3dh final : public Accelerometer {
     using namespace lis3dh_reg;
     clock_->sleep_for(kSelfTestSettle);
     RawSample s;
-    if (Status st = wait_new_sample(); !st.ok()) return st;
-    if (Status st = read(&s); !st.ok()) return st;
+    ACCELCAL_TRY(wait_new_sample());
+    ACCELCAL_TRY(read(&s));
     std::int32_t sum[3] = {0, 0, 0};
     for (int i = 0; i < kSelfTestSamples; ++i) {
-      if (Status st = wait_new_sample(); !st.ok()) return st;
-      if (Status st = read(&s); !st.ok()) return st;
+      ACCELCAL_TRY(wait_new_sample());
+      ACCELCAL_TRY(read(&s));
       sum[0] += s.x;
       sum[1] += s.y;
       sum[2] += s.z;
@@ -534,12 +488,9 @@ class Lis3dh final : public Accelerometer {
 
   RegisterBus* bus_;
   Clock* clock_;
-  AccelConfig config_;
   std::uint8_t identity_ = 0;
-  bool configured_ = false;
   std::uint8_t ctrl1_ = 0;
   std::uint8_t ctrl4_ = 0;
-  std::uint8_t range_g_ = 0;
   unsigned shift_ = lis3dh_reg::kHrShift;
   float rate_hz_ = 0.0F;
   double g_per_count_ = 0.0;

@@ -1,72 +1,7 @@
 // SPDX-License-Identifier: MIT
-// accelcal: Mpu6050, the accelerometer part of the InvenSense/TDK MPU-6050.
-//
-// Sources (cited as [PS] and [RM] below):
-//   [PS] MPU-6000 and MPU-6050 Product Specification, PS-MPU-6000A-00 rev 3.4
-//   [RM] MPU-6000 and MPU-6050 Register Map and Descriptions,
-//        RM-MPU-6000A-00 rev 4.2
-//
-// What this driver does with the chip:
-//   - I2C only ([PS] 6.4/9: the MPU-6050 has no SPI; its SPI sibling is the
-//     MPU-6000). Address 0x68 with AD0 low, 0x69 with AD0 high ([PS] 9.2).
-//     Every first byte is the plain register address: bursts auto-increment,
-//     except that a burst read of FIFO_R_W keeps reading the FIFO ([RM] 4.33).
-//     On an SPI bus probe() and configure() answer kUnsupported without
-//     touching the bus.
-//   - The chip powers up asleep (PWR_MGMT_1 = 0x40, [RM] 3 and 4.28).
-//     configure() wakes it with the X-gyro PLL as clock source (the data
-//     sheet's recommendation, [RM] 4.28) and waits the gyro start-up time
-//     when it was asleep. The gyroscope itself is left at its defaults.
-//   - Output data rate = 1 kHz / (1 + SMPLRT_DIV) with the digital low-pass
-//     filter on ([RM] 4.2, 4.3), so rates run from 1000 Hz down to 3.906 Hz
-//     (SMPLRT_DIV = 255); the DLPF bandwidth is the widest one at or below
-//     half the rate (anti-aliasing), at least 5 Hz.
-//   - Full scale ±2/4/8/16 g by AFS_SEL ([RM] 4.5), 16384/8192/4096/2048
-//     LSB/g ([PS] 6.2). The data are always 16-bit two's complement,
-//     big-endian (ACCEL_XOUT_H first, [RM] 4.17): the MPU-6050 has no
-//     coarser or finer resolution mode to choose.
-//   - Interrupt pin: INT_PIN_CFG = LATCH_INT_EN (INT_RD_CLEAR = 0), i.e.
-//     active high, push-pull, held high until INT_STATUS is read; no other
-//     read clears INT_STATUS ([RM] 4.14, 4.16). read() reads INT_STATUS and
-//     the sample in one burst (INT_STATUS 0x3A is followed by ACCEL_XOUT_H
-//     0x3B), so every read() lets the pin fall and the next sample raises
-//     it again (a rising edge per sample as long as each sample is read);
-//     read_fifo() reads INT_STATUS before draining, likewise.
-//   - DATA_RDY_EN (INT_ENABLE) is ALWAYS set, whatever data_ready_interrupt
-//     says: INT_STATUS.DATA_RDY_INT is only reliably set while DATA_RDY_EN
-//     is on (as seen on real parts), and data_ready() and self_test() poll
-//     that bit. The chip has no separate "status only" setting: INT_ENABLE
-//     drives both the status bit and the INT pin, and INT_PIN_CFG can only
-//     choose the pin's level, drive and latching ([RM] 4.14), not disable
-//     it. So ON THE MPU-6050 THE INT PIN ALWAYS PULSES with new data, also with
-//     data_ready_interrupt = false (harmless when INT is not connected;
-//     a board that wires INT to an edge-triggered input must expect the
-//     edges). data_ready_interrupt = false only means "the caller does not
-//     rely on the pin".
-//   - data_ready() reads INT_STATUS.DATA_RDY_INT ([RM] 4.16). The read
-//     clears the bit on the chip, so the driver remembers a "yes" until the
-//     next read() (or read_fifo(), which drains what the "yes" announced).
-//     With INT_RD_CLEAR = 0 the other reads (read_temperature(),
-//     verify_configuration()) leave INT_STATUS alone, so they do not hide a
-//     waiting sample from data_ready() (the interface's promise; with
-//     INT_RD_CLEAR = 1 they did).
-//   - FIFO ([RM] 4.7, 4.15, 4.31-4.33): 1024 bytes; the driver stores only
-//     the accelerometer (ACCEL_FIFO_EN: 6 bytes a sample, big-endian X, Y, Z),
-//     so 170 whole samples fit. When it is full the chip drops the oldest
-//     bytes ("stream" mode; FIFO_OFLOW_INT). The chip writes whole samples,
-//     so a FIFO_COUNT that is not a multiple of 6 means the oldest sample
-//     was cut by an overflow: read_fifo() drops those count % 6 bytes and
-//     returns only whole samples.
-//   - Self-test ([RM] 4.1, [PS] 6.1): at ±8 g, XA_ST/YA_ST/ZA_ST in
-//     ACCEL_CONFIG; self-test response STR = output(on) − output(off), and
-//     the factory trim FT = 4096·0.34·(0.92/0.34)^((A_TEST − 1)/30) LSB
-//     (A_TEST the 5-bit code from SELF_TEST_X..A; 0 means no trim) must be
-//     met within ±14 %: (STR − FT)/FT in [−0.14, +0.14]. The report gives the
-//     change and the limits FT·0.86 .. FT·1.14 in g. The test runs at
-//     1 kHz and averages kSelfTestSamples samples each way.
-//   - Thermometer ([RM] 4.18): °C = TEMP_OUT/340 + 36.53.
-//
-// Header-only core code: no heap, no exceptions, no RTTI.
+// accelcal: Mpu6050, the Accelerometer driver of the InvenSense/TDK MPU-6050
+// (cited below as [PS] Product Specification rev 3.4, [RM] Register Map rev 4.2).
+// What it writes, data-ready and FIFO rules, self-test: docs/drivers.md, "MPU-6050".
 #pragma once
 
 #include <chrono>
@@ -79,6 +14,7 @@
 #include "accelcal/drivers/register_bus.hpp"
 #include "accelcal/result.hpp"
 #include "accelcal/status.hpp"
+#include "accelcal/try.hpp"
 
 namespace accelcal {
 
@@ -236,198 +172,6 @@ class Mpu6050 final : public Accelerometer {
  public:
   Mpu6050(RegisterBus& bus, Clock& clock) noexcept : bus_(bus), clock_(clock) {}
 
-  ChipId chip() const noexcept override { return ChipId::kMpu6050; }
-
-  Status probe() noexcept override {
-    if (bus_.kind() != BusKind::kI2c) return spi_refused();
-    std::uint8_t id = 0;
-    if (Status s = read_regs(mpu6050_reg::kWhoAmI, &id, 1); !s.ok()) return s;
-    identity_ = id;
-    if (id != mpu6050_reg::kIdentityValue) {
-      return Status(StatusCode::kUnavailable, "MPU-6050: wrong WHO_AM_I (expected 0x68)");
-    }
-    return Status::Ok();
-  }
-  std::uint8_t identity_read() const noexcept override { return identity_; }
-
-  Status configure(const AccelConfig& config) noexcept override {
-    namespace r = mpu6050_reg;
-    if (bus_.kind() != BusKind::kI2c) return spi_refused();
-    int afs = -1;
-    for (int i = 0; i < 4; ++i) {
-      if (r::kRangesG[i] == config.range_g) afs = i;
-    }
-    if (afs < 0) {
-      return Status(StatusCode::kInvalidArgument, "MPU-6050: range must be 2, 4, 8 or 16 g");
-    }
-    const float rate = config.rate_hz;
-    if (!(rate >= r::kMinRateHz / r::kRateTolerance && rate <= r::kMaxRateHz * r::kRateTolerance)) {
-      return Status(StatusCode::kInvalidArgument, "MPU-6050: rate outside 3.9..1000 Hz");
-    }
-    const std::uint8_t div = nearest_divider(rate);
-    const float actual = r::rate_for_divider(div);
-    const std::uint8_t dlpf = dlpf_for_rate(actual);
-    const auto afs_sel = static_cast<std::uint8_t>(afs);
-    const auto accel_config = static_cast<std::uint8_t>(afs_sel << r::kAfsSelShift);
-
-    configured_ = false;
-    pending_ = false;
-    std::uint8_t pwr = 0;
-    if (Status s = read_regs(r::kPwrMgmt1, &pwr, 1); !s.ok()) return s;
-    // Keep the pin quiet while the chip is reconfigured.
-    if (Status s = write_reg(r::kIntEnable, 0); !s.ok()) return s;
-    if (Status s = write_reg(r::kSmplrtDiv, div); !s.ok()) return s;
-    if (Status s = write_reg(r::kConfig, dlpf); !s.ok()) return s;
-    if (Status s = write_reg(r::kAccelConfig, accel_config); !s.ok()) return s;
-    if (Status s = write_reg(r::kIntPinCfg, kIntPinCfgValue); !s.ok()) return s;
-    // Wake (PLL on the X gyro) and give the gyro its start-up time if it slept.
-    if (Status s = write_reg(r::kPwrMgmt1, r::kClkSelPllXGyro); !s.ok()) return s;
-    if ((pwr & r::kSleep) != 0) clock_.sleep_for(r::kWakeDelay);
-    // FIFO: reset it (FIFO_RESET works while USER_CTRL.FIFO_EN = 0, [RM]
-    // 4.27), choose what it stores, then enable it (or leave it bypassed).
-    if (Status s = write_reg(r::kUserCtrl, r::kFifoReset); !s.ok()) return s;
-    if (Status s = write_reg(r::kFifoEn, config.fifo ? r::kAccelFifoEn : 0); !s.ok()) return s;
-    if (Status s = write_reg(r::kUserCtrl, config.fifo ? r::kUserFifoEn : 0); !s.ok()) return s;
-    // Discard the stale sample: the burst from INT_STATUS clears
-    // DATA_RDY_INT, so the next sample is fresh.
-    std::uint8_t stale[kStatusAndSampleBytes];
-    if (Status s = read_regs(r::kIntStatus, stale, sizeof stale); !s.ok()) return s;
-    // Enable data-ready last: its first rising edge is then a fresh
-    // sample's (enabling it while DATA_RDY_INT was still set from the old
-    // configuration would raise the pin at once). Always, not only for
-    // data_ready_interrupt: DATA_RDY_INT needs DATA_RDY_EN (see the top).
-    if (Status s = write_reg(r::kIntEnable, r::kDataRdyInt); !s.ok()) return s;
-
-    config_ = config;
-    afs_sel_ = afs_sel;
-    smplrt_div_ = div;
-    dlpf_cfg_ = dlpf;
-    rate_hz_ = actual;
-    g_per_count_ = 1.0 / static_cast<double>(r::kCountsPerG[afs]);
-    configured_ = true;
-    return Status::Ok();
-  }
-
-  Result<bool> data_ready() noexcept override {
-    if (!configured_) return not_configured();
-    if (pending_) return true;
-    std::uint8_t status = 0;
-    if (Status s = read_regs(mpu6050_reg::kIntStatus, &status, 1); !s.ok()) return s;
-    if ((status & mpu6050_reg::kDataRdyInt) != 0) pending_ = true;
-    return pending_;
-  }
-
-  Status read(RawSample* out) noexcept override {
-    if (out == nullptr) return Status(StatusCode::kInvalidArgument, "MPU-6050: null sample");
-    if (!configured_) return not_configured();
-    // INT_STATUS and ACCEL_XOUT_H..ACCEL_ZOUT_L in one burst: the sample,
-    // and the status read that releases the latched pin.
-    std::uint8_t b[kStatusAndSampleBytes];
-    if (Status s = read_regs(mpu6050_reg::kIntStatus, b, sizeof b); !s.ok()) return s;
-    *out = decode_sample(b + 1);
-    pending_ = false;
-    return Status::Ok();
-  }
-
-  Result<std::size_t> read_fifo(RawSample* out, std::size_t capacity) noexcept override {
-    namespace r = mpu6050_reg;
-    if (out == nullptr || capacity == 0) {
-      return Status(StatusCode::kInvalidArgument, "MPU-6050: null or empty FIFO buffer");
-    }
-    if (!configured_ || !config_.fifo) {
-      return Status(StatusCode::kFailedPrecondition, "MPU-6050: FIFO not configured");
-    }
-    // INT_STATUS first: releases the latched pin (a sample after this read
-    // raises it again), and the drain delivers what data_ready() announced.
-    std::uint8_t status = 0;
-    if (Status s = read_regs(r::kIntStatus, &status, 1); !s.ok()) return s;
-    pending_ = false;
-    std::uint8_t c[2];
-    if (Status s = read_regs(r::kFifoCountH, c, sizeof c); !s.ok()) return s;
-    std::size_t count = (static_cast<std::size_t>(c[0]) << 8) | c[1];
-    if (count > r::kFifoBytes) count = r::kFifoBytes;  // never more than the FIFO holds
-    // An overflow cut the oldest sample: drop its remaining bytes.
-    const std::size_t partial = count % r::kFifoSampleBytes;
-    std::uint8_t buf[kFifoChunkSamples * r::kFifoSampleBytes];
-    if (partial > 0) {
-      if (Status s = read_regs(r::kFifoRw, buf, partial); !s.ok()) return s;
-    }
-    std::size_t samples = count / r::kFifoSampleBytes;
-    if (samples > capacity) samples = capacity;
-    std::size_t done = 0;
-    while (done < samples) {
-      std::size_t chunk = samples - done;
-      if (chunk > kFifoChunkSamples) chunk = kFifoChunkSamples;
-      if (Status s = read_regs(r::kFifoRw, buf, chunk * r::kFifoSampleBytes); !s.ok()) return s;
-      for (std::size_t i = 0; i < chunk; ++i) {
-        out[done + i] = decode_sample(buf + i * r::kFifoSampleBytes);
-      }
-      done += chunk;
-    }
-    return done;
-  }
-
-  Status self_test(SelfTestReport* report) noexcept override {
-    if (report == nullptr) return Status(StatusCode::kInvalidArgument, "MPU-6050: null report");
-    if (!configured_) return not_configured();
-    *report = SelfTestReport{};
-    const AccelConfig saved = config_;
-    const Status measured = run_self_test(report);
-    // Restore the caller's configuration whatever happened.
-    const Status restored = configure(saved);
-    if (!measured.ok()) return measured;
-    if (!restored.ok()) return restored;
-    if (!report->passed) {
-      return Status(StatusCode::kOutOfRange,
-                    "MPU-6050: self-test response outside factory trim ±14%");
-    }
-    return Status::Ok();
-  }
-
-  bool has_thermometer() const noexcept override { return true; }
-
-  Status read_temperature(float* celsius) noexcept override {
-    if (celsius == nullptr) return Status(StatusCode::kInvalidArgument, "MPU-6050: null output");
-    // Asleep (before configure()) the chip does not convert.
-    if (!configured_) return not_configured();
-    std::uint8_t b[2];
-    if (Status s = read_regs(mpu6050_reg::kTempOutH, b, sizeof b); !s.ok()) return s;
-    const std::int16_t raw = be16(b);
-    *celsius = static_cast<float>(raw) / mpu6050_reg::kTempCountsPerC + mpu6050_reg::kTempOffsetC;
-    return Status::Ok();
-  }
-
-  Status verify_configuration() noexcept override {
-    namespace r = mpu6050_reg;
-    if (!configured_) return not_configured();
-    std::uint8_t pwr = 0;
-    if (Status s = read_regs(r::kPwrMgmt1, &pwr, 1); !s.ok()) return s;
-    if (pwr == r::kPwrMgmt1PowerOn) {
-      return Status(StatusCode::kFailedPrecondition, "configuration lost (chip reset?)");
-    }
-    std::uint8_t cfg[4];  // SMPLRT_DIV, CONFIG, GYRO_CONFIG, ACCEL_CONFIG
-    if (Status s = read_regs(r::kSmplrtDiv, cfg, sizeof cfg); !s.ok()) return s;
-    if (pwr != r::kClkSelPllXGyro || cfg[0] != smplrt_div_ || cfg[1] != dlpf_cfg_ ||
-        cfg[3] != static_cast<std::uint8_t>(afs_sel_ << r::kAfsSelShift)) {
-      return Status(StatusCode::kFailedPrecondition,
-                    "configuration changed (MPU-6050 registers differ from configure())");
-    }
-    return Status::Ok();
-  }
-
-  double g_per_count() const noexcept override { return configured_ ? g_per_count_ : 0.0; }
-  float rate_hz() const noexcept override { return configured_ ? rate_hz_ : 0.0F; }
-  std::uint8_t range_g() const noexcept override {
-    return configured_ ? mpu6050_reg::kRangesG[afs_sel_] : std::uint8_t{0};
-  }
-  /// 16-bit outputs; every range's sensitivity fills them (register map 4.17).
-  OutputLimits output_limits() const noexcept override {
-    if (!configured_) return {};
-    return output_limits_of(
-        16U, std::int32_t{mpu6050_reg::kRangesG[afs_sel_]} * mpu6050_reg::kCountsPerG[afs_sel_]);
-  }
-  std::size_t fifo_capacity() const noexcept override { return mpu6050_reg::kFifoCapacitySamples; }
-
   /// The SMPLRT_DIV and DLPF_CFG configure() chose (0 before configure()).
   std::uint8_t sample_rate_divider() const noexcept { return smplrt_div_; }
   std::uint8_t dlpf_cfg() const noexcept { return dlpf_cfg_; }
@@ -457,6 +201,182 @@ class Mpu6050 final : public Accelerometer {
   }
 
  private:
+  ChipId do_chip() const noexcept override { return ChipId::kMpu6050; }
+
+  Status do_probe() noexcept override {
+    if (bus_.kind() != BusKind::kI2c) return spi_refused();
+    std::uint8_t id = 0;
+    ACCELCAL_TRY(read_regs(mpu6050_reg::kWhoAmI, &id, 1));
+    identity_ = id;
+    if (id != mpu6050_reg::kIdentityValue) {
+      return Status(StatusCode::kUnavailable, "mpu6050: wrong WHO_AM_I (expected 0x68)");
+    }
+    return Status::Ok();
+  }
+  std::uint8_t do_identity_read() const noexcept override { return identity_; }
+
+  Status do_check_config(const AccelConfig& config) const noexcept override {
+    namespace r = mpu6050_reg;
+    if (bus_.kind() != BusKind::kI2c) return spi_refused();
+    if (afs_of(config.range_g) < 0) {
+      return Status(StatusCode::kInvalidArgument, "mpu6050: range must be 2, 4, 8 or 16 g");
+    }
+    const float rate = config.rate_hz;
+    if (!(rate >= r::kMinRateHz / r::kRateTolerance && rate <= r::kMaxRateHz * r::kRateTolerance)) {
+      return Status(StatusCode::kInvalidArgument, "mpu6050: rate outside 3.9..1000 Hz");
+    }
+    return Status::Ok();
+  }
+
+  Status do_configure(const AccelConfig& config) noexcept override {
+    namespace r = mpu6050_reg;
+    const int afs = afs_of(config.range_g);
+    const std::uint8_t div = nearest_divider(config.rate_hz);
+    const float actual = r::rate_for_divider(div);
+    const std::uint8_t dlpf = dlpf_for_rate(actual);
+    const auto afs_sel = static_cast<std::uint8_t>(afs);
+    const auto accel_config = static_cast<std::uint8_t>(afs_sel << r::kAfsSelShift);
+
+    pending_ = false;
+    std::uint8_t pwr = 0;
+    ACCELCAL_TRY(read_regs(r::kPwrMgmt1, &pwr, 1));
+    // Keep the pin quiet while the chip is reconfigured.
+    ACCELCAL_TRY(write_reg(r::kIntEnable, 0));
+    ACCELCAL_TRY(write_reg(r::kSmplrtDiv, div));
+    ACCELCAL_TRY(write_reg(r::kConfig, dlpf));
+    ACCELCAL_TRY(write_reg(r::kAccelConfig, accel_config));
+    ACCELCAL_TRY(write_reg(r::kIntPinCfg, kIntPinCfgValue));
+    // Wake (PLL on the X gyro) and give the gyro its start-up time if it slept.
+    ACCELCAL_TRY(write_reg(r::kPwrMgmt1, r::kClkSelPllXGyro));
+    if ((pwr & r::kSleep) != 0) clock_.sleep_for(r::kWakeDelay);
+    // FIFO: reset it (FIFO_RESET works while USER_CTRL.FIFO_EN = 0, [RM]
+    // 4.27), choose what it stores, then enable it (or leave it bypassed).
+    ACCELCAL_TRY(write_reg(r::kUserCtrl, r::kFifoReset));
+    ACCELCAL_TRY(write_reg(r::kFifoEn, config.fifo ? r::kAccelFifoEn : 0));
+    ACCELCAL_TRY(write_reg(r::kUserCtrl, config.fifo ? r::kUserFifoEn : 0));
+    // Discard the stale sample: the burst from INT_STATUS clears
+    // DATA_RDY_INT, so the next sample is fresh.
+    std::uint8_t stale[kStatusAndSampleBytes];
+    ACCELCAL_TRY(read_regs(r::kIntStatus, stale, sizeof stale));
+    // Enable data-ready last: its first rising edge is then a fresh
+    // sample's (enabling it while DATA_RDY_INT was still set from the old
+    // configuration would raise the pin at once). Always, not only for
+    // data_ready_interrupt: DATA_RDY_INT needs DATA_RDY_EN (see the top).
+    ACCELCAL_TRY(write_reg(r::kIntEnable, r::kDataRdyInt));
+
+    afs_sel_ = afs_sel;
+    smplrt_div_ = div;
+    dlpf_cfg_ = dlpf;
+    rate_hz_ = actual;
+    g_per_count_ = 1.0 / static_cast<double>(r::kCountsPerG[afs]);
+    return Status::Ok();
+  }
+
+  Result<bool> do_data_ready() noexcept override {
+    if (pending_) return true;
+    std::uint8_t status = 0;
+    ACCELCAL_TRY(read_regs(mpu6050_reg::kIntStatus, &status, 1));
+    if ((status & mpu6050_reg::kDataRdyInt) != 0) pending_ = true;
+    return pending_;
+  }
+
+  Status do_read(RawSample& out) noexcept override {
+    // INT_STATUS and ACCEL_XOUT_H..ACCEL_ZOUT_L in one burst: the sample,
+    // and the status read that releases the latched pin.
+    std::uint8_t b[kStatusAndSampleBytes];
+    ACCELCAL_TRY(read_regs(mpu6050_reg::kIntStatus, b, sizeof b));
+    out = decode_sample(b + 1);
+    pending_ = false;
+    return Status::Ok();
+  }
+
+  Result<std::size_t> do_read_fifo(RawSample* out, std::size_t capacity) noexcept override {
+    namespace r = mpu6050_reg;
+    // INT_STATUS first: releases the latched pin (a sample after this read
+    // raises it again), and the drain delivers what data_ready() announced.
+    std::uint8_t status = 0;
+    ACCELCAL_TRY(read_regs(r::kIntStatus, &status, 1));
+    pending_ = false;
+    std::uint8_t c[2];
+    ACCELCAL_TRY(read_regs(r::kFifoCountH, c, sizeof c));
+    std::size_t count = (static_cast<std::size_t>(c[0]) << 8) | c[1];
+    if (count > r::kFifoBytes) count = r::kFifoBytes;  // never more than the FIFO holds
+    // An overflow cut the oldest sample: drop its remaining bytes.
+    const std::size_t partial = count % r::kFifoSampleBytes;
+    std::uint8_t buf[kFifoChunkSamples * r::kFifoSampleBytes];
+    if (partial > 0) {
+      ACCELCAL_TRY(read_regs(r::kFifoRw, buf, partial));
+    }
+    std::size_t samples = count / r::kFifoSampleBytes;
+    if (samples > capacity) samples = capacity;
+    std::size_t done = 0;
+    while (done < samples) {
+      std::size_t chunk = samples - done;
+      if (chunk > kFifoChunkSamples) chunk = kFifoChunkSamples;
+      ACCELCAL_TRY(read_regs(r::kFifoRw, buf, chunk * r::kFifoSampleBytes));
+      for (std::size_t i = 0; i < chunk; ++i) {
+        out[done + i] = decode_sample(buf + i * r::kFifoSampleBytes);
+      }
+      done += chunk;
+    }
+    return done;
+  }
+
+  Status do_self_test(SelfTestReport& report) noexcept override {
+    report = SelfTestReport{};
+    const AccelConfig saved = config();
+    const Status measured = run_self_test(&report);
+    // Restore the caller's configuration whatever happened.
+    const Status restored = configure(saved);
+    ACCELCAL_TRY(measured);
+    ACCELCAL_TRY(restored);
+    if (!report.passed) {
+      return Status(StatusCode::kOutOfRange,
+                    "mpu6050: self-test response outside factory trim ±14%");
+    }
+    return Status::Ok();
+  }
+
+  bool do_has_thermometer() const noexcept override { return true; }
+
+  Status do_read_temperature(float& celsius) noexcept override {
+    // Asleep (before configure()) the chip does not convert.
+    if (!configured()) return impl::refusal(ChipId::kMpu6050, impl::Refusal::kNotConfigured);
+    std::uint8_t b[2];
+    ACCELCAL_TRY(read_regs(mpu6050_reg::kTempOutH, b, sizeof b));
+    const std::int16_t raw = be16(b);
+    celsius = static_cast<float>(raw) / mpu6050_reg::kTempCountsPerC + mpu6050_reg::kTempOffsetC;
+    return Status::Ok();
+  }
+
+  Status do_verify_configuration() noexcept override {
+    namespace r = mpu6050_reg;
+    std::uint8_t pwr = 0;
+    ACCELCAL_TRY(read_regs(r::kPwrMgmt1, &pwr, 1));
+    if (pwr == r::kPwrMgmt1PowerOn) {
+      return Status(StatusCode::kFailedPrecondition, "mpu6050: configuration lost (chip reset?)");
+    }
+    std::uint8_t cfg[4];  // SMPLRT_DIV, CONFIG, GYRO_CONFIG, ACCEL_CONFIG
+    ACCELCAL_TRY(read_regs(r::kSmplrtDiv, cfg, sizeof cfg));
+    if (pwr != r::kClkSelPllXGyro || cfg[0] != smplrt_div_ || cfg[1] != dlpf_cfg_ ||
+        cfg[3] != static_cast<std::uint8_t>(afs_sel_ << r::kAfsSelShift)) {
+      return Status(StatusCode::kFailedPrecondition,
+                    "mpu6050: configuration changed (registers differ from configure())");
+    }
+    return Status::Ok();
+  }
+
+  double do_g_per_count() const noexcept override { return g_per_count_; }
+  float do_rate_hz() const noexcept override { return rate_hz_; }
+  /// 16-bit outputs; every range's sensitivity fills them (register map 4.17).
+  OutputLimits do_output_limits() const noexcept override {
+    return output_limits_of(
+        16U, std::int32_t{mpu6050_reg::kRangesG[afs_sel_]} * mpu6050_reg::kCountsPerG[afs_sel_]);
+  }
+  std::size_t do_fifo_capacity() const noexcept override {
+    return mpu6050_reg::kFifoCapacitySamples;
+  }
+
   /// Active high, push-pull, latched until INT_STATUS is read (no INT_RD_CLEAR).
   static constexpr std::uint8_t kIntPinCfgValue = mpu6050_reg::kLatchIntEn;
   static constexpr std::size_t kFifoChunkSamples = 32;  // 192 bytes on the stack
@@ -464,10 +384,14 @@ class Mpu6050 final : public Accelerometer {
   static constexpr std::size_t kStatusAndSampleBytes = 7;
 
   static Status spi_refused() noexcept {
-    return Status(StatusCode::kUnsupported, "MPU-6050 is I2C only (no SPI interface)");
+    return Status(StatusCode::kUnsupported, "mpu6050: I2C only (no SPI interface)");
   }
-  static Status not_configured() noexcept {
-    return Status(StatusCode::kFailedPrecondition, "MPU-6050: configure() first");
+  /// AFS_SEL of `range_g`, or −1 when the chip has no such range.
+  static int afs_of(std::uint8_t range_g) noexcept {
+    for (int i = 0; i < 4; ++i) {
+      if (mpu6050_reg::kRangesG[i] == range_g) return i;
+    }
+    return -1;
   }
   static std::int16_t be16(const std::uint8_t* b) noexcept {
     return static_cast<std::int16_t>(
@@ -496,16 +420,16 @@ class Mpu6050 final : public Accelerometer {
     const std::chrono::microseconds poll(poll_us);
     for (int i = 0; i < 40; ++i) {  // ten periods
       std::uint8_t status = 0;
-      if (Status s = read_regs(mpu6050_reg::kIntStatus, &status, 1); !s.ok()) return s;
+      ACCELCAL_TRY(read_regs(mpu6050_reg::kIntStatus, &status, 1));
       if ((status & mpu6050_reg::kDataRdyInt) != 0) {
         std::uint8_t b[6];
-        if (Status s = read_regs(mpu6050_reg::kAccelXoutH, b, sizeof b); !s.ok()) return s;
+        ACCELCAL_TRY(read_regs(mpu6050_reg::kAccelXoutH, b, sizeof b));
         *out = decode_sample(b);
         return Status::Ok();
       }
       clock_.sleep_for(poll);
     }
-    return Status(StatusCode::kDeadlineExceeded, "MPU-6050: no new sample during self-test");
+    return Status(StatusCode::kDeadlineExceeded, "mpu6050: no new sample during self-test");
   }
 
   Status average(float sum[3]) noexcept {
@@ -513,7 +437,7 @@ class Mpu6050 final : public Accelerometer {
     const float period = 1.0F / rate_hz_;
     for (int i = 0; i < mpu6050_reg::kSelfTestSamples; ++i) {
       RawSample s;
-      if (Status st = wait_and_read(period, &s); !st.ok()) return st;
+      ACCELCAL_TRY(wait_and_read(period, &s));
       sum[0] += static_cast<float>(s.x);
       sum[1] += static_cast<float>(s.y);
       sum[2] += static_cast<float>(s.z);
@@ -529,27 +453,24 @@ class Mpu6050 final : public Accelerometer {
     st.rate_hz = r::kMaxRateHz;
     st.data_ready_interrupt = false;
     st.fifo = false;
-    if (Status s = configure(st); !s.ok()) return s;
+    ACCELCAL_TRY(configure(st));
     std::uint8_t trim_regs[4];
-    if (Status s = read_regs(r::kSelfTestX, trim_regs, sizeof trim_regs); !s.ok()) return s;
+    ACCELCAL_TRY(read_regs(r::kSelfTestX, trim_regs, sizeof trim_regs));
     std::uint8_t codes[3];
     r::decode_accel_trim(trim_regs, codes);
 
     const auto base = static_cast<std::uint8_t>(r::kSelfTestAfsSel << r::kAfsSelShift);
     clock_.sleep_for(r::kSelfTestSettle);
     float off[3];
-    if (Status s = average(off); !s.ok()) return s;
-    if (Status s = write_reg(r::kAccelConfig,
-                             static_cast<std::uint8_t>(base | r::kXaSt | r::kYaSt | r::kZaSt));
-        !s.ok()) {
-      return s;
-    }
+    ACCELCAL_TRY(average(off));
+    ACCELCAL_TRY(write_reg(r::kAccelConfig,
+                           static_cast<std::uint8_t>(base | r::kXaSt | r::kYaSt | r::kZaSt)));
     clock_.sleep_for(r::kSelfTestSettle);
     float on[3];
     const Status measured = average(on);
     const Status off_again = write_reg(r::kAccelConfig, base);
-    if (!measured.ok()) return measured;
-    if (!off_again.ok()) return off_again;
+    ACCELCAL_TRY(measured);
+    ACCELCAL_TRY(off_again);
 
     bool passed = true;
     for (int a = 0; a < 3; ++a) {
@@ -569,14 +490,12 @@ class Mpu6050 final : public Accelerometer {
 
   RegisterBus& bus_;
   Clock& clock_;
-  AccelConfig config_{};
   double g_per_count_ = 0.0;
   float rate_hz_ = 0.0F;
   std::uint8_t identity_ = 0;
   std::uint8_t afs_sel_ = 0;
   std::uint8_t smplrt_div_ = 0;
   std::uint8_t dlpf_cfg_ = 0;
-  bool configured_ = false;
   /// data_ready() saw DATA_RDY_INT (which its read cleared) and no read() since.
   bool pending_ = false;
 };

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "accelcal/try.hpp"
+
 namespace accelcal::linux_drivers {
 
 namespace {
@@ -38,7 +40,7 @@ Status LinuxI2cBus::open(const std::string& path, std::uint16_t address) {
                 path + ": I2C address " + detail::hex_byte(address) +
                     " is outside 0x08-0x77 (7-bit, reserved addresses excluded)");
   }
-  if (Status s = open_device(path, "i2c", kEnableHint); !s.ok()) return s;
+  ACCELCAL_TRY(open_device(path, "i2c", kEnableHint));
 
   unsigned long funcs = 0;
   const int r = sys_.ioctl(fd_, I2C_FUNCS, &funcs);
@@ -67,12 +69,11 @@ Status LinuxI2cBus::open(const std::string& path, std::uint16_t address) {
   return Status::Ok();
 }
 
-Status LinuxI2cBus::read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
-                                   std::chrono::microseconds timeout) noexcept {
-  if (out == nullptr || n == 0 || n > kMaxMessageBytes) {
-    return fail(Status(StatusCode::kInvalidArgument, "i2c: bad read length or buffer"),
-                path_ + ": read of " + std::to_string(n) +
-                    " bytes refused (1 to 8192 bytes into a non-null buffer)");
+Status LinuxI2cBus::do_read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
+                                      std::chrono::microseconds timeout) noexcept {
+  if (n > kMaxMessageBytes) {
+    return fail(Status(StatusCode::kInvalidArgument, "i2c: read too long"),
+                path_ + ": read of " + std::to_string(n) + " bytes refused (at most 8192)");
   }
   std::uint8_t reg = first;
   i2c_msg msgs[2];
@@ -87,12 +88,12 @@ Status LinuxI2cBus::read_registers(std::uint8_t first, std::uint8_t* out, std::s
   return transfer(msgs, 2, "read", timeout);
 }
 
-Status LinuxI2cBus::write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
-                                    std::chrono::microseconds timeout) noexcept {
-  if ((data == nullptr && n > 0) || n >= kMaxMessageBytes) {
-    return fail(Status(StatusCode::kInvalidArgument, "i2c: bad write length or buffer"),
-                path_ + ": write of " + std::to_string(n) +
-                    " bytes refused (0 to 8191 bytes from a non-null buffer)");
+Status LinuxI2cBus::do_write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
+                                       std::chrono::microseconds timeout) noexcept {
+  // One message carries the register byte too, so one byte less than a read.
+  if (n >= kMaxMessageBytes) {
+    return fail(Status(StatusCode::kInvalidArgument, "i2c: write too long"),
+                path_ + ": write of " + std::to_string(n) + " bytes refused (at most 8191)");
   }
   write_buffer_.resize(n + 1);
   write_buffer_[0] = first;

@@ -41,10 +41,6 @@ class LinuxI2cBus final : public LinuxBus {
   Status open(const std::string& path, std::uint16_t address);
 
   BusKind kind() const noexcept override { return BusKind::kI2c; }
-  Status read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
-                        std::chrono::microseconds timeout) noexcept override;
-  Status write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
-                         std::chrono::microseconds timeout) noexcept override;
 
   std::uint16_t address() const noexcept { return address_; }
   /// The adapter's I2C_FUNCS mask, read at open.
@@ -52,6 +48,10 @@ class LinuxI2cBus final : public LinuxBus {
   std::string describe() const override;
 
  private:
+  Status do_read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
+                           std::chrono::microseconds timeout) noexcept override;
+  Status do_write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
+                            std::chrono::microseconds timeout) noexcept override;
   Status transfer(void* msgs, unsigned count, const char* what, std::chrono::microseconds timeout);
 
   std::uint16_t address_ = 0;

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <limits>
 
+#include "accelcal/try.hpp"
+
 namespace accelcal::linux_drivers {
 
 namespace {
@@ -34,12 +36,10 @@ Status LinuxSpiBus::open(const std::string& path, std::uint8_t mode, std::uint32
                 path + ": SPI mode " + std::to_string(mode) + " at " + std::to_string(speed_hz) +
                     " Hz refused (mode 0-3, speed > 0)");
   }
-  if (Status s = open_device(path, "spi", kEnableHint); !s.ok()) return s;
-  if (Status s = setup(mode, speed_hz); !s.ok()) {
-    close();
-    return s;
-  }
-  return Status::Ok();
+  ACCELCAL_TRY(open_device(path, "spi", kEnableHint));
+  const Status s = setup(mode, speed_hz);
+  if (!s.ok()) close();
+  return s;
 }
 
 Status LinuxSpiBus::setup(std::uint8_t mode, std::uint32_t speed_hz) {
@@ -105,23 +105,14 @@ Status LinuxSpiBus::setup(std::uint8_t mode, std::uint32_t speed_hz) {
   return Status::Ok();
 }
 
-Status LinuxSpiBus::read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
-                                   std::chrono::microseconds timeout) noexcept {
-  if (out == nullptr || n == 0) {
-    return fail(Status(StatusCode::kInvalidArgument, "spi: bad read length or buffer"),
-                path_ + ": read of " + std::to_string(n) +
-                    " bytes refused (at least 1 byte into a non-null buffer)");
-  }
+Status LinuxSpiBus::do_read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
+                                      std::chrono::microseconds timeout) noexcept {
   first_byte_ = first;
   return message(nullptr, out, n, "read", timeout);
 }
 
-Status LinuxSpiBus::write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
-                                    std::chrono::microseconds timeout) noexcept {
-  if (data == nullptr && n > 0) {
-    return fail(Status(StatusCode::kInvalidArgument, "spi: bad write length or buffer"),
-                path_ + ": write of " + std::to_string(n) + " bytes from a null buffer refused");
-  }
+Status LinuxSpiBus::do_write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
+                                       std::chrono::microseconds timeout) noexcept {
   first_byte_ = first;
   return message(data, nullptr, n, "write", timeout);
 }

@@ -43,10 +43,6 @@ class LinuxSpiBus final : public LinuxBus {
   Status open(const std::string& path, std::uint8_t mode, std::uint32_t speed_hz);
 
   BusKind kind() const noexcept override { return BusKind::kSpi; }
-  Status read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
-                        std::chrono::microseconds timeout) noexcept override;
-  Status write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
-                         std::chrono::microseconds timeout) noexcept override;
 
   /// The full mode byte read back at open (CPOL/CPHA in bits 1 and 0).
   std::uint8_t mode() const noexcept { return mode_; }
@@ -55,6 +51,10 @@ class LinuxSpiBus final : public LinuxBus {
   std::string describe() const override;
 
  private:
+  Status do_read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
+                           std::chrono::microseconds timeout) noexcept override;
+  Status do_write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
+                            std::chrono::microseconds timeout) noexcept override;
   Status setup(std::uint8_t mode, std::uint32_t speed_hz);
   Status message(const std::uint8_t* tx, std::uint8_t* rx, std::size_t n, const char* what,
                  std::chrono::microseconds timeout);

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "accelcal/try.hpp"
+
 namespace accelcal::simulation {
 
 // The chip's interrupt pin on virtual time. Level-triggered chips keep the
@@ -132,13 +134,10 @@ Status SimChip::begin(std::chrono::microseconds timeout, std::size_t bytes) noex
   return Status::Ok();
 }
 
-Status SimChip::read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
-                               std::chrono::microseconds timeout) noexcept {
-  if (out == nullptr || n == 0) {
-    return Status(StatusCode::kInvalidArgument, "read of no bytes or into a null buffer");
-  }
+Status SimChip::do_read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
+                                  std::chrono::microseconds timeout) noexcept {
   const long index = transactions_;
-  if (Status s = begin(timeout, n); !s.ok()) return s;
+  ACCELCAL_TRY(begin(timeout, n));
   const bool dead = faults_.nack_from_transaction >= 0 && index >= faults_.nack_from_transaction;
   const bool cut =
       n > 1 && faults_.nack_mid_burst_from >= 0 && index >= faults_.nack_mid_burst_from;
@@ -165,13 +164,10 @@ Status SimChip::read_registers(std::uint8_t first, std::uint8_t* out, std::size_
   return Status::Ok();
 }
 
-Status SimChip::write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
-                                std::chrono::microseconds timeout) noexcept {
-  if (data == nullptr && n > 0) {
-    return Status(StatusCode::kInvalidArgument, "write from a null buffer");
-  }
+Status SimChip::do_write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
+                                   std::chrono::microseconds timeout) noexcept {
   const long index = transactions_;
-  if (Status s = begin(timeout, n); !s.ok()) return s;
+  ACCELCAL_TRY(begin(timeout, n));
   if (faults_.nack_from_transaction >= 0 && index >= faults_.nack_from_transaction) {
     if (kind_ == BusKind::kI2c) return Status(StatusCode::kUnavailable, "no ACK (simulated fault)");
     return Status::Ok();  // SPI: the bytes go nowhere, and nobody can tell

@@ -71,10 +71,6 @@ class SimChip : public RegisterBus {
   virtual ChipId chip() const noexcept = 0;
 
   BusKind kind() const noexcept override { return kind_; }
-  Status read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
-                        std::chrono::microseconds timeout) noexcept override;
-  Status write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
-                         std::chrono::microseconds timeout) noexcept override;
 
   /// The chip's data-ready (interrupt) pin as a DataReadyLine on the same
   /// virtual clock: wait_edge() advances the clock to the next rising edge.
@@ -95,6 +91,12 @@ class SimChip : public RegisterBus {
   bool was_reset() const noexcept { return reset_done_; }
   /// "sim adxl345 (i2c)": for messages.
   std::string describe() const;
+
+ private:
+  Status do_read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,
+                           std::chrono::microseconds timeout) noexcept override;
+  Status do_write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
+                            std::chrono::microseconds timeout) noexcept override;
 
  protected:
   /// How one transaction addresses the register map.
