@@ -32,7 +32,6 @@ using std::chrono::microseconds;
 // How often each operation of a driver or bus was reached.
 struct Calls {
   int probe = 0;
-  int check = 0;
   int configure = 0;
   int data_ready = 0;
   int read = 0;
@@ -41,8 +40,7 @@ struct Calls {
   int temperature = 0;
   int verify = 0;
   int total() const {
-    return probe + check + configure + data_ready + read + read_fifo + self_test + temperature +
-           verify;
+    return probe + configure + data_ready + read + read_fifo + self_test + temperature + verify;
   }
 };
 
@@ -50,25 +48,24 @@ struct Calls {
 // accepts ±2 g only, and may have a thermometer.
 class CountingChip final : public Accelerometer {
  public:
-  explicit CountingChip(bool thermometer) : thermometer_(thermometer) {}
-  // Mutable: do_check_config() is const and counted too.
-  mutable Calls calls;
+  explicit CountingChip(bool thermometer) : Accelerometer(kMessages), thermometer_(thermometer) {}
+  Calls calls;
   bool fail_configure = false;
 
  private:
+  static constexpr accelcal::RefusalMessages kMessages{
+      "counting: configure() first", "counting: FIFO not enabled by configure()",
+      "counting: null output", "counting: null or empty FIFO buffer", "counting: no thermometer"};
+
   ChipId do_chip() const noexcept override { return ChipId::kLis3dh; }
   Status do_probe() noexcept override {
     ++calls.probe;
     return Status::Ok();
   }
   std::uint8_t do_identity_read() const noexcept override { return 0x42; }
-  Status do_check_config(const AccelConfig& config) const noexcept override {
-    ++calls.check;
-    if (config.range_g != 2) return Status(StatusCode::kInvalidArgument, "lis3dh: ±2 g only");
-    return Status::Ok();
-  }
-  Status do_configure(const AccelConfig& /*config*/) noexcept override {
+  Status do_configure(const AccelConfig& config) noexcept override {
     ++calls.configure;
+    if (config.range_g != 2) return Status(StatusCode::kInvalidArgument, "counting: ±2 g only");
     return fail_configure ? Status(StatusCode::kUnavailable, "lis3dh: bus gone") : Status::Ok();
   }
   Result<bool> do_data_ready() noexcept override {
@@ -130,14 +127,13 @@ TEST(AccelerometerChecks, CallsBeforeConfigureNeverReachTheDriver) {
   EXPECT_EQ(chip.rate_hz(), 0.0F);
   EXPECT_EQ(chip.range_g(), 0);
   EXPECT_EQ(chip.output_limits().highest, 0);
-  // The refusals follow the message convention: the chip's name first.
-  EXPECT_STREQ(chip.read(&s).message(), "lis3dh: configure() first");
+  // The refusals carry the driver's own messages.
+  EXPECT_STREQ(chip.read(&s).message(), "counting: configure() first");
 }
 
 TEST(AccelerometerChecks, ConfiguredCallsReachTheDriverOnce) {
   CountingChip chip(true);
   ASSERT_TRUE(chip.configure(config(true)).ok());
-  EXPECT_EQ(chip.calls.check, 1);
   EXPECT_EQ(chip.calls.configure, 1);
   RawSample s;
   RawSample buf[4];
@@ -151,7 +147,7 @@ TEST(AccelerometerChecks, ConfiguredCallsReachTheDriverOnce) {
   EXPECT_TRUE(chip.read_temperature(&c).ok());
   EXPECT_EQ(c, 21.0F);
   EXPECT_TRUE(chip.verify_configuration().ok());
-  EXPECT_EQ(chip.calls.total(), 8);
+  EXPECT_EQ(chip.calls.total(), 7);
   EXPECT_EQ(chip.range_g(), 2);
   EXPECT_EQ(chip.rate_hz(), 50.0F);
   EXPECT_EQ(chip.fifo_capacity(), 8U);
@@ -194,7 +190,7 @@ TEST(AccelerometerChecks, ARefusedConfigurationKeepsTheOldOne) {
   CountingChip chip(false);
   ASSERT_TRUE(chip.configure(config(true)).ok());
   EXPECT_EQ(chip.configure(config(false, 4)).code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(chip.calls.configure, 1) << "a refused configuration writes nothing";
+  EXPECT_EQ(chip.calls.configure, 2);
   EXPECT_EQ(chip.range_g(), 2);
   RawSample buf[4];
   EXPECT_TRUE(chip.read_fifo(buf, 4).ok()) << "still configured with the FIFO";

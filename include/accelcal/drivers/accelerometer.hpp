@@ -97,45 +97,17 @@ struct SelfTestReport {
   bool passed = false;
 };
 
-namespace impl {
-
-/// The interface's own refusals (the checks every driver shares).
-enum class Refusal : std::uint8_t {
-  kNotConfigured = 0,
-  kFifoOff,
-  kNullOutput,
-  kEmptyFifoBuffer,
-  kNoThermometer,
+/// The messages of the interface's own refusals (the checks every driver
+/// shares), so that they follow the drivers' convention: each starts with
+/// the chip's contract name. A driver passes its own to the constructor;
+/// literals, since Status keeps only the pointer.
+struct RefusalMessages {
+  const char* not_configured;
+  const char* fifo_off;
+  const char* null_output;
+  const char* empty_fifo_buffer;
+  const char* no_thermometer;
 };
-inline constexpr std::size_t kRefusalCount = 5;
-
-/// Their messages, one row per ChipId, in the drivers' convention (each
-/// starts with the chip's contract name). Literals, since Status keeps only
-/// a pointer; the last row serves a ChipId beyond the table.
-inline constexpr const char* kRefusalMessages[4][kRefusalCount] = {
-    {"adxl345: configure() first", "adxl345: FIFO not enabled by configure()",
-     "adxl345: null output", "adxl345: null or empty FIFO buffer", "adxl345: no thermometer"},
-    {"mpu6050: configure() first", "mpu6050: FIFO not enabled by configure()",
-     "mpu6050: null output", "mpu6050: null or empty FIFO buffer", "mpu6050: no thermometer"},
-    {"lis3dh: configure() first", "lis3dh: FIFO not enabled by configure()", "lis3dh: null output",
-     "lis3dh: null or empty FIFO buffer",
-     "lis3dh: temperature sensor is relative only (no absolute offset)"},
-    {"accelerometer: configure() first", "accelerometer: FIFO not enabled by configure()",
-     "accelerometer: null output", "accelerometer: null or empty FIFO buffer",
-     "accelerometer: no thermometer"},
-};
-
-constexpr Status refusal(ChipId chip, Refusal why) noexcept {
-  std::size_t row = static_cast<std::size_t>(chip);
-  if (row > 3) row = 3;
-  const StatusCode code = why == Refusal::kNotConfigured || why == Refusal::kFifoOff
-                              ? StatusCode::kFailedPrecondition
-                          : why == Refusal::kNoThermometer ? StatusCode::kUnsupported
-                                                           : StatusCode::kInvalidArgument;
-  return Status(code, kRefusalMessages[row][static_cast<std::size_t>(why)]);
-}
-
-}  // namespace impl
 
 /// A chip driver. The public calls are not virtual: each checks its
 /// arguments and the driver's state once, for every driver, and only then
@@ -179,19 +151,21 @@ class Accelerometer {
   /// driver then stay as they were); bus codes (the driver is then
   /// unconfigured).
   Status configure(const AccelConfig& config) noexcept {
-    ACCELCAL_TRY(do_check_config(config));
-    // From the first register written on, the old configuration is gone.
-    configured_ = false;
-    ACCELCAL_TRY(do_configure(config));
-    config_ = config;
-    configured_ = true;
-    return Status::Ok();
+    const Status s = do_configure(config);
+    if (s.ok()) {
+      config_ = config;
+      configured_ = true;
+    } else if (s.code() != StatusCode::kInvalidArgument && s.code() != StatusCode::kUnsupported) {
+      // The chip was (partly) written: the old configuration is gone.
+      configured_ = false;
+    }
+    return s;
   }
 
   /// True when a sample newer than the last read() is waiting (the chip's
   /// status register). kFailedPrecondition before configure(); bus codes.
   Result<bool> data_ready() noexcept {
-    if (!configured_) return refuse(impl::Refusal::kNotConfigured);
+    if (!configured_) return refuse(StatusCode::kFailedPrecondition, messages_->not_configured);
     return do_data_ready();
   }
 
@@ -199,8 +173,8 @@ class Accelerometer {
   /// kInvalidArgument for a null `out`; kFailedPrecondition before
   /// configure(); bus codes.
   Status read(RawSample* out) noexcept {
-    if (out == nullptr) return refuse(impl::Refusal::kNullOutput);
-    if (!configured_) return refuse(impl::Refusal::kNotConfigured);
+    if (out == nullptr) return refuse(StatusCode::kInvalidArgument, messages_->null_output);
+    if (!configured_) return refuse(StatusCode::kFailedPrecondition, messages_->not_configured);
     return do_read(*out);
   }
 
@@ -208,8 +182,10 @@ class Accelerometer {
   /// returns how many (0 when empty). kInvalidArgument for a null buffer or
   /// capacity 0; kFailedPrecondition unless configured with fifo = true.
   Result<std::size_t> read_fifo(RawSample* out, std::size_t capacity) noexcept {
-    if (out == nullptr || capacity == 0) return refuse(impl::Refusal::kEmptyFifoBuffer);
-    if (!configured_ || !config_.fifo) return refuse(impl::Refusal::kFifoOff);
+    if (out == nullptr || capacity == 0)
+      return refuse(StatusCode::kInvalidArgument, messages_->empty_fifo_buffer);
+    if (!configured_ || !config_.fifo)
+      return refuse(StatusCode::kFailedPrecondition, messages_->fifo_off);
     return do_read_fifo(out, capacity);
   }
 
@@ -218,8 +194,8 @@ class Accelerometer {
   /// (the report is filled); kInvalidArgument for a null report;
   /// kFailedPrecondition before configure(); bus codes.
   Status self_test(SelfTestReport* report) noexcept {
-    if (report == nullptr) return refuse(impl::Refusal::kNullOutput);
-    if (!configured_) return refuse(impl::Refusal::kNotConfigured);
+    if (report == nullptr) return refuse(StatusCode::kInvalidArgument, messages_->null_output);
+    if (!configured_) return refuse(StatusCode::kFailedPrecondition, messages_->not_configured);
     return do_self_test(*report);
   }
 
@@ -228,8 +204,8 @@ class Accelerometer {
   /// The die temperature. kUnsupported without a thermometer;
   /// kInvalidArgument for a null `celsius`.
   Status read_temperature(float* celsius) noexcept {
-    if (!do_has_thermometer()) return refuse(impl::Refusal::kNoThermometer);
-    if (celsius == nullptr) return refuse(impl::Refusal::kNullOutput);
+    if (!do_has_thermometer()) return refuse(StatusCode::kUnsupported, messages_->no_thermometer);
+    if (celsius == nullptr) return refuse(StatusCode::kInvalidArgument, messages_->null_output);
     return do_read_temperature(*celsius);
   }
 
@@ -237,7 +213,7 @@ class Accelerometer {
   /// configure() or when the chip has lost its configuration (a reset or
   /// brown-out), bus codes.
   Status verify_configuration() noexcept {
-    if (!configured_) return refuse(impl::Refusal::kNotConfigured);
+    if (!configured_) return refuse(StatusCode::kFailedPrecondition, messages_->not_configured);
     return do_verify_configuration();
   }
 
@@ -255,6 +231,9 @@ class Accelerometer {
   std::size_t fifo_capacity() const noexcept { return do_fifo_capacity(); }
 
  protected:
+  /// `messages` must outlive the driver (a constexpr of the driver's class).
+  explicit constexpr Accelerometer(const RefusalMessages& messages) noexcept
+      : messages_(&messages) {}
   Accelerometer() = default;
   Accelerometer(const Accelerometer&) = default;
   Accelerometer& operator=(const Accelerometer&) = default;
@@ -271,10 +250,9 @@ class Accelerometer {
   virtual ChipId do_chip() const noexcept = 0;
   virtual Status do_probe() noexcept = 0;
   virtual std::uint8_t do_identity_read() const noexcept = 0;
-  /// kInvalidArgument (or kUnsupported) for a configuration the chip cannot
-  /// take; touches neither the bus nor the driver's state.
-  virtual Status do_check_config(const AccelConfig& config) const noexcept = 0;
-  /// Writes a configuration do_check_config() accepted.
+  /// Refuses a configuration the chip cannot take with kInvalidArgument (or
+  /// kUnsupported) before writing anything, so the old one stays; after any
+  /// other failure the driver counts as unconfigured.
   virtual Status do_configure(const AccelConfig& config) noexcept = 0;
   virtual Result<bool> do_data_ready() noexcept = 0;
   virtual Status do_read(RawSample& out) noexcept = 0;
@@ -284,7 +262,7 @@ class Accelerometer {
   virtual bool do_has_thermometer() const noexcept { return false; }
   /// Called only when do_has_thermometer() is true.
   virtual Status do_read_temperature(float& /*celsius*/) noexcept {
-    return refuse(impl::Refusal::kNoThermometer);
+    return refuse(StatusCode::kUnsupported, messages_->no_thermometer);
   }
   virtual Status do_verify_configuration() noexcept = 0;
   virtual double do_g_per_count() const noexcept = 0;
@@ -292,8 +270,16 @@ class Accelerometer {
   virtual OutputLimits do_output_limits() const noexcept = 0;
   virtual std::size_t do_fifo_capacity() const noexcept = 0;
 
-  Status refuse(impl::Refusal why) const noexcept { return impl::refusal(do_chip(), why); }
+  static constexpr Status refuse(StatusCode code, const char* message) noexcept {
+    return Status(code, message);
+  }
 
+  /// For a driver that passes none (a test's, say).
+  static constexpr RefusalMessages kGenericMessages{
+      "accelerometer: configure() first", "accelerometer: FIFO off", "accelerometer: null output",
+      "accelerometer: no FIFO buffer", "accelerometer: no thermometer"};
+
+  const RefusalMessages* messages_ = &kGenericMessages;
   AccelConfig config_{};
   bool configured_ = false;
 };

@@ -158,7 +158,8 @@ inline constexpr std::chrono::microseconds kSelfTestSettle{52000};
 
 class Adxl345 final : public Accelerometer {
  public:
-  Adxl345(RegisterBus& bus, Clock& clock) noexcept : bus_(&bus), clock_(&clock) {}
+  Adxl345(RegisterBus& bus, Clock& clock) noexcept
+      : Accelerometer(kMessages), bus_(&bus), clock_(&clock) {}
 
   /// The BW_RATE rate code `rate_hz` maps to (nearest by ratio), or −1 when
   /// it is not finite and positive or beyond the table by more than
@@ -184,6 +185,10 @@ class Adxl345 final : public Accelerometer {
   }
 
  private:
+  static constexpr RefusalMessages kMessages{"adxl345: configure() first", "adxl345: FIFO off",
+                                             "adxl345: null output", "adxl345: no FIFO buffer",
+                                             "adxl345: no thermometer"};
+
   ChipId do_chip() const noexcept override { return ChipId::kAdxl345; }
 
   Status do_probe() noexcept override {
@@ -198,21 +203,18 @@ class Adxl345 final : public Accelerometer {
 
   std::uint8_t do_identity_read() const noexcept override { return identity_; }
 
-  Status do_check_config(const AccelConfig& config) const noexcept override {
-    if (range_bits_of(config.range_g) < 0) {
+  Status do_configure(const AccelConfig& config) noexcept override {
+    const int range_bits = range_bits_of(config.range_g);
+    if (range_bits < 0) {
       return Status(StatusCode::kInvalidArgument, "adxl345: range must be 2, 4, 8 or 16 g");
     }
-    if (nearest_rate_code(config.rate_hz) < 0) {
-      return Status(StatusCode::kInvalidArgument,
-                    "adxl345: rate outside 0.1..3200 Hz (the chip's BW_RATE table)");
+    const int code = nearest_rate_code(config.rate_hz);
+    if (code < 0) {
+      return Status(StatusCode::kInvalidArgument, "adxl345: rate outside 0.1..3200 Hz");
     }
-    return Status::Ok();
-  }
-
-  Status do_configure(const AccelConfig& config) noexcept override {
-    const auto rate_code = static_cast<std::uint8_t>(nearest_rate_code(config.rate_hz));
-    const auto format = static_cast<std::uint8_t>(
-        adxl345_reg::kDataFormatFullRes | static_cast<std::uint8_t>(range_bits_of(config.range_g)));
+    const auto rate_code = static_cast<std::uint8_t>(code);
+    const auto format = static_cast<std::uint8_t>(adxl345_reg::kDataFormatFullRes |
+                                                  static_cast<std::uint8_t>(range_bits));
     ACCELCAL_TRY(apply(rate_code, format, config.data_ready_interrupt, config.fifo));
     rate_code_ = rate_code;
     data_format_ = format;

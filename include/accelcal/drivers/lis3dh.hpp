@@ -196,7 +196,8 @@ inline constexpr int kSelfTestSamples = 5;
 
 class Lis3dh final : public Accelerometer {
  public:
-  Lis3dh(RegisterBus& bus, Clock& clock) noexcept : bus_(&bus), clock_(&clock) {}
+  Lis3dh(RegisterBus& bus, Clock& clock) noexcept
+      : Accelerometer(kMessages), bus_(&bus), clock_(&clock) {}
 
   /// The first byte for a read of `n` bytes at `reg` on `kind`
   /// (register_bus.hpp table; DS 6.1.1 and 6.2).
@@ -237,6 +238,10 @@ class Lis3dh final : public Accelerometer {
   }
 
  private:
+  static constexpr RefusalMessages kMessages{
+      "lis3dh: configure() first", "lis3dh: FIFO off", "lis3dh: null output",
+      "lis3dh: no FIFO buffer", "lis3dh: temperature sensor is relative only (no absolute offset)"};
+
   ChipId do_chip() const noexcept override { return ChipId::kLis3dh; }
 
   Status do_probe() noexcept override {
@@ -250,7 +255,7 @@ class Lis3dh final : public Accelerometer {
   }
   std::uint8_t do_identity_read() const noexcept override { return identity_; }
 
-  Status do_check_config(const AccelConfig& config) const noexcept override {
+  Status do_configure(const AccelConfig& config) noexcept override {
     std::uint8_t fs = 0;
     if (!range_code(config.range_g, &fs)) {
       return Status(StatusCode::kInvalidArgument, "lis3dh: range must be 2, 4, 8 or 16 g");
@@ -259,14 +264,6 @@ class Lis3dh final : public Accelerometer {
     if (!nearest_rate(config.rate_hz, &rate_index)) {
       return Status(StatusCode::kInvalidArgument, "lis3dh: rate outside 1..1344 Hz");
     }
-    return Status::Ok();
-  }
-
-  Status do_configure(const AccelConfig& config) noexcept override {
-    std::uint8_t fs = 0;
-    (void)range_code(config.range_g, &fs);
-    std::size_t rate_index = 0;
-    (void)nearest_rate(config.rate_hz, &rate_index);
     using namespace lis3dh_reg;
     const auto ctrl1 = static_cast<std::uint8_t>(
         static_cast<unsigned>(kRates[rate_index].code << kOdrShift) | kXyzEnable);

@@ -170,7 +170,8 @@ inline constexpr int kSelfTestSamples = 50;
 
 class Mpu6050 final : public Accelerometer {
  public:
-  Mpu6050(RegisterBus& bus, Clock& clock) noexcept : bus_(bus), clock_(clock) {}
+  Mpu6050(RegisterBus& bus, Clock& clock) noexcept
+      : Accelerometer(kMessages), bus_(bus), clock_(clock) {}
 
   /// The SMPLRT_DIV and DLPF_CFG configure() chose (0 before configure()).
   std::uint8_t sample_rate_divider() const noexcept { return smplrt_div_; }
@@ -201,6 +202,10 @@ class Mpu6050 final : public Accelerometer {
   }
 
  private:
+  static constexpr RefusalMessages kMessages{"mpu6050: configure() first", "mpu6050: FIFO off",
+                                             "mpu6050: null output", "mpu6050: no FIFO buffer",
+                                             "mpu6050: no thermometer"};
+
   ChipId do_chip() const noexcept override { return ChipId::kMpu6050; }
 
   Status do_probe() noexcept override {
@@ -215,23 +220,18 @@ class Mpu6050 final : public Accelerometer {
   }
   std::uint8_t do_identity_read() const noexcept override { return identity_; }
 
-  Status do_check_config(const AccelConfig& config) const noexcept override {
+  Status do_configure(const AccelConfig& config) noexcept override {
     namespace r = mpu6050_reg;
     if (bus_.kind() != BusKind::kI2c) return spi_refused();
-    if (afs_of(config.range_g) < 0) {
+    const int afs = afs_of(config.range_g);
+    if (afs < 0) {
       return Status(StatusCode::kInvalidArgument, "mpu6050: range must be 2, 4, 8 or 16 g");
     }
     const float rate = config.rate_hz;
     if (!(rate >= r::kMinRateHz / r::kRateTolerance && rate <= r::kMaxRateHz * r::kRateTolerance)) {
       return Status(StatusCode::kInvalidArgument, "mpu6050: rate outside 3.9..1000 Hz");
     }
-    return Status::Ok();
-  }
-
-  Status do_configure(const AccelConfig& config) noexcept override {
-    namespace r = mpu6050_reg;
-    const int afs = afs_of(config.range_g);
-    const std::uint8_t div = nearest_divider(config.rate_hz);
+    const std::uint8_t div = nearest_divider(rate);
     const float actual = r::rate_for_divider(div);
     const std::uint8_t dlpf = dlpf_for_rate(actual);
     const auto afs_sel = static_cast<std::uint8_t>(afs);
@@ -341,7 +341,7 @@ class Mpu6050 final : public Accelerometer {
 
   Status do_read_temperature(float& celsius) noexcept override {
     // Asleep (before configure()) the chip does not convert.
-    if (!configured()) return impl::refusal(ChipId::kMpu6050, impl::Refusal::kNotConfigured);
+    if (!configured()) return Status(StatusCode::kFailedPrecondition, kMessages.not_configured);
     std::uint8_t b[2];
     ACCELCAL_TRY(read_regs(mpu6050_reg::kTempOutH, b, sizeof b));
     const std::int16_t raw = be16(b);
