@@ -4,7 +4,8 @@
 #
 #   tools/install-deps.sh            build + test dependencies
 #   tools/install-deps.sh --dev      also clang-format and clang (format check, fuzzers),
-#                                    chromium (the report's headless-browser test) and ccache
+#                                    chromium (the report's headless-browser test), ccache and
+#                                    tmux (the guide's terminal test)
 #   tools/install-deps.sh --cross    also the Cortex-M and Raspberry Pi cross toolchains, qemu
 #   tools/install-deps.sh --check    only list what is missing; exit 1 if anything is
 #
@@ -21,7 +22,7 @@ packages=(
 check_only=0
 for arg in "$@"; do
   case "$arg" in
-    --dev) packages+=(clang-format clang libclang-rt-14-dev chromium fonts-liberation time ccache) ;;
+    --dev) packages+=(clang-format clang libclang-rt-14-dev chromium fonts-liberation time ccache tmux) ;;
     --cross)
       packages+=(gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi
                  qemu-system-arm qemu-user g++-aarch64-linux-gnu g++-arm-linux-gnueabihf)

@@ -66,3 +66,10 @@ accelcal_uses_tool(test_real_recordings)
 # Issue 18 item 3: quantised still readings are still.
 accelcal_add_test(test_still SOURCES test_still.cpp LIBS accelcal::io)
 accelcal_uses_tool(test_still)
+
+# The guide as a person sees it in a terminal: run in tmux, its screen read
+# back with capture-pane (tmux: tools/install-deps.sh --dev; required in CI).
+add_test(NAME e2e.GuideInATerminal
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/guide_in_a_terminal.sh "${_accelcal_tool_command}"
+                 ${CMAKE_CURRENT_BINARY_DIR}/guide_in_a_terminal)
+set_tests_properties(e2e.GuideInATerminal PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -7,6 +7,7 @@ add_executable(
   main.cpp
   cmd_simulate.cpp
   cmd_calibrate.cpp
+  calibrate_summary.cpp
   cmd_apply.cpp
   cmd_fit_transient.cpp
   cmd_report.cpp

@@ -27,34 +27,18 @@
 #include "accelcal/io/csv_writer.hpp"
 #include "accelcal/io/output.hpp"
 #include "accelcal/io/recording.hpp"
+#include "calibrate.hpp"
 #include "command.hpp"
 #include "gravity_norm_output.hpp"
 #include "poses.hpp"
 #include "recording_input.hpp"
+#include "text.hpp"
 #include "validators.hpp"
 
 namespace accelcal::tool {
 namespace {
 
 constexpr double kDeg = accelcal::impl::pi<double>() / 180.0;
-
-struct CalibrateOptions {
-  std::string input;
-  std::string out;
-  std::string method = "auto";
-  double gravity = 1.0;
-  std::string unit = "g";
-  std::string sensor_id;
-  std::string truth;
-  bool json = false;
-  std::string fixture_error_deg = "auto";
-  calibration::TemperatureModel temperature = calibration::TemperatureModel::kAuto;
-  double target_mg = 0.5;
-  std::string residuals;
-  std::string full_scale;
-  InputOptions in;
-  bool faces = false;
-};
 
 // --full-scale, as full_scale_text() validated it: "G" (±G), "LOW:HIGH", or
 // "none" (ignore the recording's).
@@ -70,20 +54,6 @@ std::optional<io::FullScale> parse_full_scale(const std::string& text) {
     fs.high = *parse_number(text.substr(colon + 1));
   }
   return fs;
-}
-
-// One line of the summary: a parameter, its 1σ and, when known, the truth.
-struct Row {
-  std::string name;
-  double value;
-  double sigma;
-  double truth = std::nan("");
-};
-
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
 }
 
 // The summary rows of a 3-axis calibration: bias and scale per axis (both
@@ -104,23 +74,6 @@ calibration::UncertaintyTarget target_of(const CalibrateOptions& o) {
   t.angle_rad = o.target_mg * 1e-3;
   return t;
 }
-
-// What the method-specific parts hand to the common output: the rows of the
-// summary, method details for the JSON, guidance, and the per-sample residual.
-struct Outcome {
-  io::CalibrationFile cal;
-  std::vector<Row> rows;
-  nlohmann::ordered_json extra = nlohmann::ordered_json::object();
-  std::vector<std::string> suggested;
-  int poses_to_target = -1;
-  std::vector<std::size_t> dropped;
-  /// Per-sample residual columns (in g) and how to compute them for one
-  /// reading of pose `pose` (an index into the poses).
-  std::vector<std::string> residual_columns;
-  std::function<std::vector<double>(std::size_t pose, const Eigen::Vector3d& reading,
-                                    double temp_c)>
-      residual;
-};
 
 calibration::KnownOrientationOptions known_options(const CalibrateOptions& o) {
   calibration::KnownOrientationOptions k;
@@ -173,26 +126,6 @@ void add_known_fit(const calibration::KnownOrientationFit& f, const std::vector<
   out.suggested = f.diagnostics.suggested_orientations;
   out.poses_to_target = f.diagnostics.poses_to_target;
   out.dropped = f.dropped;
-}
-
-// Which explanation the scatter supports (docs/calibration.md, "Fixture
-// error or misfit"): what remains where no orientation error reaches.
-std::string scatter_text(const nlohmann::ordered_json& extra) {
-  const std::string why = extra.value("scatter_explained_by", std::string());
-  if (why == "not tested") return "";
-  if (extra.value("scatter_other_dof", 0.0) <= 0.0) {
-    return "    one axis cannot tell a fixture error from a model misfit\n";
-  }
-  const std::string rest = "chi2 " + fixed(extra.value("scatter_other_chi2", 0.0), 1) + " over " +
-                           fixed(extra.value("scatter_other_dof", 0.0), 1);
-  if (why == "model misfit") {
-    return "    and the model misfits: where no orientation error reaches (along gravity) the "
-           "poses still scatter beyond their noise (" +
-           rest + ")\n";
-  }
-  return "    along gravity, where no orientation error reaches, the poses scatter as their noise "
-         "does (" +
-         rest + "): the fixture, or a tilt left in the pose means, explains it\n";
 }
 
 [[noreturn]] void refuse_known(const Status& st,
@@ -455,39 +388,6 @@ void set_faces(std::vector<PoseEstimate>& poses) {
   }
 }
 
-// What the fit says about itself: held parameters, misfit, held-out error.
-std::string checks_text(const nlohmann::ordered_json& extra) {
-  std::string s;
-  if (extra.contains("fixed") && !extra["fixed"].empty()) {
-    std::string names;
-    for (const auto& n : extra["fixed"])
-      names += (names.empty() ? "" : ", ") + n.get<std::string>();
-    s += "  held at 0: " + names +
-         " (the poses cannot determine them; the rest is calibrated without them)\n";
-  }
-  if (extra.value("model_misfit", 0.0) > 0.0) {
-    s += "  model misfit " + fixed(extra["model_misfit"].get<double>() * 1000.0, 3) +
-         " mg per pose: the poses scatter beyond their noise; the 1 sigma values include it\n";
-  }
-  if (extra.contains("held_out_norm_rms")) {
-    if (extra["held_out_norm_rms"].is_number()) {
-      s += "  held out: a pose left out of the fit is predicted to " +
-           fixed(extra["held_out_norm_rms"].get<double>() * 1000.0, 3) +
-           " mg RMS in |g| (the error to expect on the next pose's norm)";
-      const auto n = extra.value("held_out_poses", std::size_t{0});
-      const auto used = extra.value("pose_residuals", nlohmann::ordered_json::array()).size() -
-                        extra.value("poses_dropped", nlohmann::ordered_json::array()).size();
-      if (n > 0 && n < used)
-        s += ", over " + std::to_string(n) + " of " + std::to_string(used) +
-             " poses (the fit cannot do without the other " + std::to_string(used - n) + ")";
-      s += "\n";
-    } else
-      s += "  no spare poses: as many poses as parameters, so the result cannot be checked by its "
-           "own data (add poses)\n";
-  }
-  return s;
-}
-
 // The per-sample residuals of the used poses: one row per sample.
 void write_residuals(const std::string& path, const io::Recording& rec,
                      const std::vector<PoseEstimate>& poses, const Outcome& out) {
@@ -517,26 +417,22 @@ void write_residuals(const std::string& path, const io::Recording& rec,
   file.commit();
 }
 
-int run_calibrate(const CalibrateOptions& o) {
-  const std::optional<io::FullScale> full_scale =
-      o.full_scale.empty() ? std::nullopt : parse_full_scale(o.full_scale);
-  io::Recording rec = read_input_recording(o.input, "calibrate", o.in);
-  if (!o.full_scale.empty()) rec.full_scale = full_scale;
-
+// The method the recording and the options call for, or why none fits.
+std::string choose_method(const io::Recording& rec, const CalibrateOptions& o) {
   const bool fixture =
       rec.has(io::Column::kAngleDeg) || rec.has(io::Column::kPhiDeg) || rec.has(io::Column::kRefX);
   const bool fixture_columns_fit = (rec.axes() == 1 && rec.has(io::Column::kAngleDeg)) ||
                                    (rec.axes() == 2 && rec.has(io::Column::kPhiDeg)) ||
                                    (rec.axes() == 3 && rec.has(io::Column::kRefX));
-  std::string method = o.method;
   if (o.faces) {
-    if (rec.axes() != 3 || fixture || (method != "auto" && method != "known-orientation"))
+    if (rec.axes() != 3 || fixture || (o.method != "auto" && o.method != "known-orientation"))
       throw ToolError(kExitBadInput, rec.source +
                                          ": --faces is for a 3-axis recording without ref columns, "
                                          "calibrated by known orientations");
-    method = "known-orientation";
+    return "known-orientation";
   }
-  if (method == "auto") method = fixture ? "known-orientation" : "gravity-norm";
+  const std::string method =
+      o.method != "auto" ? o.method : (fixture ? "known-orientation" : "gravity-norm");
   if (method == "gravity-norm" && rec.axes() == 1) {
     throw ToolError(kExitUndetermined,
                     rec.source +
@@ -544,7 +440,7 @@ int run_calibrate(const CalibrateOptions& o) {
                         "alone fixes neither a nor b from one axis); record on a fixture with the "
                         "angle_deg column");
   }
-  if (method == "known-orientation" && !fixture_columns_fit && !o.faces) {
+  if (method == "known-orientation" && !fixture_columns_fit) {
     throw ToolError(kExitBadInput, rec.source + ": known-orientation calibration of a " +
                                        std::to_string(rec.axes()) + "-axis recording needs the " +
                                        (rec.axes() == 1   ? "angle_deg"
@@ -552,34 +448,18 @@ int run_calibrate(const CalibrateOptions& o) {
                                                           : "ref_x, ref_y, ref_z") +
                                        " column");
   }
+  return method;
+}
 
-  std::vector<std::string> warnings;
-  std::vector<PoseEstimate> poses = find_poses(rec, warnings);
-  for (const std::string& w : warnings) std::cerr << "warning: " << rec.source << ": " << w << "\n";
-  if (o.faces) set_faces(poses);
+bool is_used(const Outcome& out, std::size_t pose) {
+  return std::find(out.dropped.begin(), out.dropped.end(), pose) == out.dropped.end();
+}
 
-  Outcome out = method == "gravity-norm" ? (rec.axes() == 2 ? calibrate_2axis_ellipse(poses, o)
-                                                            : calibrate_gravity_norm(poses, o))
-                : rec.axes() == 1        ? calibrate_1axis(poses, o)
-                : rec.axes() == 2        ? calibrate_2axis(poses, o)
-                                         : calibrate_3axis(poses, o);
-  io::CalibrationFile& cal = out.cal;
-  std::vector<Row>& rows = out.rows;
-  cal.method = method;
-  cal.poses = static_cast<int>(poses.size() - out.dropped.size());
-  cal.samples_used = 0;
-  for (std::size_t i = 0; i < poses.size(); ++i) {
-    if (std::find(out.dropped.begin(), out.dropped.end(), i) == out.dropped.end())
-      cal.samples_used += static_cast<long long>(poses[i].samples);
-  }
-  cal.unit = o.unit;
-  cal.gravity = o.gravity;
-  if (!o.sensor_id.empty()) cal.sensor_id = o.sensor_id;
+// The calibration JSON's "pose_list": every pose found, used or not.
+nlohmann::ordered_json pose_list_json(const std::vector<PoseEstimate>& poses, const Outcome& out) {
   nlohmann::ordered_json pose_list = nlohmann::ordered_json::array();
-  std::size_t rejected = 0;
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const PoseEstimate& p = poses[i];
-    rejected += p.rejected;
     nlohmann::ordered_json j = {
         {"label", p.label},
         {"t_begin", p.t_begin},
@@ -596,118 +476,86 @@ int run_calibrate(const CalibrateOptions& o) {
         j["mean_cov"].push_back({p.mean_cov(r, 0), p.mean_cov(r, 1), p.mean_cov(r, 2)});
     }
     if (std::isfinite(p.temp_c)) j["temp_c"] = p.temp_c;
-    j["used"] = std::find(out.dropped.begin(), out.dropped.end(), i) == out.dropped.end();
+    j["used"] = is_used(out, i);
     pose_list.push_back(j);
   }
+  return pose_list;
+}
+
+// What every method's calibration file records beside its parameters.
+void fill_calibration(const io::Recording& rec, const std::vector<PoseEstimate>& poses,
+                      const std::string& method, const CalibrateOptions& o, Outcome& out) {
+  io::CalibrationFile& cal = out.cal;
+  cal.method = method;
+  cal.poses = static_cast<int>(poses.size() - out.dropped.size());
+  cal.samples_used = 0;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    if (is_used(out, i)) cal.samples_used += static_cast<long long>(poses[i].samples);
+  }
+  cal.unit = o.unit;
+  cal.gravity = o.gravity;
+  if (!o.sensor_id.empty()) cal.sensor_id = o.sensor_id;
   cal.extra["source"] = rec.source;
   if (rec.full_scale) cal.extra["full_scale"] = {rec.full_scale->low, rec.full_scale->high};
   for (auto it = out.extra.begin(); it != out.extra.end(); ++it) cal.extra[it.key()] = it.value();
-  cal.extra["pose_list"] = pose_list;
+  cal.extra["pose_list"] = pose_list_json(poses, out);
   if (!out.suggested.empty()) {
     cal.extra["next_orientations"] = out.suggested;
     cal.extra["poses_to_target"] = out.poses_to_target;
     cal.extra["target_mg"] = o.target_mg;
   }
+}
 
-  bool have_truth = false;
-  if (!o.truth.empty()) {
-    const io::CalibrationFile truth = io::read_calibration(o.truth);
-    if (truth.axes != cal.axes)
-      throw ToolError(kExitBadInput, o.truth + ": truth has " + std::to_string(truth.axes) +
-                                         " axes, the recording " + std::to_string(cal.axes));
-    add_truth(rows, truth, out, method == "gravity-norm" && rec.axes() == 2);
-    have_truth = true;
-  }
-
-  io::write_calibration(o.out, cal);
-  if (!o.residuals.empty()) write_residuals(o.residuals, rec, poses, out);
-
-  // Verdict: the largest |error|/σ against the truth when known; otherwise
-  // the residual against the poses' own noise.
+// --truth: each row's truth; the largest |error|/σ.
+double compare_with_truth(const CalibrateOptions& o, bool ellipse, Outcome& out) {
+  const io::CalibrationFile truth = io::read_calibration(o.truth);
+  if (truth.axes != out.cal.axes)
+    throw ToolError(kExitBadInput, o.truth + ": truth has " + std::to_string(truth.axes) +
+                                       " axes, the recording " + std::to_string(out.cal.axes));
+  add_truth(out.rows, truth, out, ellipse);
   double worst_z = 0.0;
-  for (const Row& r : rows)
-    if (have_truth && r.sigma > 0.0 && std::isfinite(r.truth))
+  for (const Row& r : out.rows)
+    if (r.sigma > 0.0 && std::isfinite(r.truth))
       worst_z = std::max(worst_z, std::abs(r.value - r.truth) / r.sigma);
+  return worst_z;
+}
 
-  if (o.json) {
-    nlohmann::ordered_json j = {{"output", o.out},
-                                {"axes", cal.axes},
-                                {"method", cal.method},
-                                {"poses", cal.poses},
-                                {"poses_dropped", out.dropped},
-                                {"samples_used", cal.samples_used},
-                                {"glitches_dropped", rejected},
-                                {"residual_rms", cal.residual_rms}};
-    for (const char* key : {"fixed", "model_misfit", "held_out_norm_rms"})
-      if (out.extra.contains(key)) j[key] = out.extra[key];
-    nlohmann::ordered_json params = nlohmann::ordered_json::object();
-    for (const Row& r : rows) {
-      params[r.name] = {{"value", r.value}, {"sigma", r.sigma}};
-      if (have_truth && std::isfinite(r.truth)) params[r.name]["truth"] = r.truth;
-    }
-    j["parameters"] = params;
-    if (have_truth) j["max_error_over_sigma"] = worst_z;
-    if (!out.suggested.empty()) {
-      j["next_orientations"] = out.suggested;
-      j["poses_to_target"] = out.poses_to_target;
-    }
-    std::cout << j.dump(2) << "\n";
-    return kExitOk;
+Outcome calibrate_poses(const std::vector<PoseEstimate>& poses, int axes, const std::string& method,
+                        const CalibrateOptions& o) {
+  if (method == "gravity-norm")
+    return axes == 2 ? calibrate_2axis_ellipse(poses, o) : calibrate_gravity_norm(poses, o);
+  return axes == 1   ? calibrate_1axis(poses, o)
+         : axes == 2 ? calibrate_2axis(poses, o)
+                     : calibrate_3axis(poses, o);
+}
+
+int run_calibrate(const CalibrateOptions& o) {
+  const std::optional<io::FullScale> full_scale =
+      o.full_scale.empty() ? std::nullopt : parse_full_scale(o.full_scale);
+  io::Recording rec = read_input_recording(o.input, "calibrate", o.in);
+  if (!o.full_scale.empty()) rec.full_scale = full_scale;
+  const std::string method = choose_method(rec, o);
+
+  std::vector<std::string> warnings;
+  std::vector<PoseEstimate> poses = find_poses(rec, warnings);
+  for (const std::string& w : warnings) std::cerr << "warning: " << rec.source << ": " << w << "\n";
+  if (o.faces) set_faces(poses);
+
+  Outcome out = calibrate_poses(poses, rec.axes(), method, o);
+  fill_calibration(rec, poses, method, o, out);
+  CalibrateSummary summary{o, out, poses};
+  for (const PoseEstimate& p : poses) summary.glitches += p.rejected;
+  if (!o.truth.empty()) {
+    summary.worst_z = compare_with_truth(o, method == "gravity-norm" && rec.axes() == 2, out);
+    summary.have_truth = true;
   }
-  std::ostringstream s;
-  s << "accelcal calibrate: " << cal.axes << "-axis, " << cal.method << ", " << cal.poses
-    << " poses, " << cal.samples_used << " samples (" << rejected << " glitch samples dropped)\n";
-  for (std::size_t i : out.dropped) {
-    s << "  pose " << poses[i].label << " (t = " << fixed(poses[i].t_begin, 2) << " s) "
-      << "disagrees with the rest (it moved, or its fixture value is wrong): dropped\n";
-  }
-  s << "\n";
-  s << (have_truth ? "  parameter        value        1 sigma        truth   error/sigma\n"
-                   : "  parameter        value        1 sigma\n");
-  for (const Row& r : rows) {
-    char line[160];
-    std::snprintf(line, sizeof line, "  %-10s %11.6f  +- %10.6f", r.name.c_str(), r.value, r.sigma);
-    s << line;
-    if (have_truth && std::isfinite(r.truth)) {
-      std::snprintf(line, sizeof line, "  %11.6f  %8.2f", r.truth,
-                    r.sigma > 0.0 ? (r.value - r.truth) / r.sigma : 0.0);
-      s << line;
-    }
-    s << "\n";
-  }
-  s << "\n  residual RMS " << fixed(cal.residual_rms * 1000.0, 3) << " mg over " << cal.poses
-    << " poses\n";
-  s << checks_text(out.extra);
-  if (out.extra.value("fixture_error_estimated", false)) {
-    s << "  fixture error: the poses scatter beyond their noise; fitted with each pose's "
-         "orientation off by "
-      << fixed(out.extra.value("fixture_error_prior_deg", 0.0), 3)
-      << " deg (1 sigma, estimated; --fixture-error-deg sets it)\n";
-    s << scatter_text(out.extra);
-  }
-  if (have_truth) {
-    s << (worst_z <= 3.0 ? "  verdict: every parameter is within 3 sigma of the truth.\n"
-                         : "  verdict: a parameter is more than 3 sigma from the truth: the "
-                           "uncertainty is understated or the data are bad.\n");
-  } else {
-    s << "  verdict: calibrated; the 1 sigma values above are what the data support.\n";
-  }
-  if (!out.suggested.empty()) {
-    std::string list;
-    for (std::size_t i = 0; i < out.suggested.size(); ++i)
-      list += (i > 0 ? ", " : "") + out.suggested[i];
-    s << "  next: the poses that would help most are " << list << "; ";
-    if (out.poses_to_target == 0)
-      s << "every parameter is already within the " << o.target_mg << " mg target.\n";
-    else if (out.poses_to_target > 0)
-      s << "about " << out.poses_to_target << " more to reach " << o.target_mg
-        << " mg (--target-mg).\n";
-    else
-      s << "the " << o.target_mg << " mg target needs more than 100 more at this noise.\n";
-  }
-  s << "  wrote " << o.out << "\n";
-  if (!o.residuals.empty()) s << "  wrote " << o.residuals << "\n";
-  std::cout << s.str();
+
+  io::write_calibration(o.out, out.cal);
+  if (!o.residuals.empty()) write_residuals(o.residuals, rec, poses, out);
+  if (o.json)
+    std::cout << summary_json(summary).dump(2) << "\n";
+  else
+    std::cout << summary_text(summary);
   return kExitOk;
 }
 

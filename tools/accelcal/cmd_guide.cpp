@@ -26,6 +26,7 @@
 #include "partial_recording.hpp"
 #include "progress.hpp"
 #include "sampler.hpp"
+#include "text.hpp"
 
 namespace accelcal::tool {
 namespace {
@@ -41,12 +42,6 @@ struct GuideOptions {
   std::string record;
   bool sim_restless = false;
 };
-
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
 
 // The parameters ± 1σ (and, on a simulated device, the truth).
 void print_parameters(const calibration::GravityNormResult& r,
@@ -83,7 +78,67 @@ std::string sigma_summary(const calibration::GravityNormResult& r) {
   return s + " %";
 }
 
-int run_guide(const GuideOptions& o) {
+// The live reading on stderr (a terminal only), erased before anything else
+// is printed, so no line ever shows the tail of the one before.
+class LiveLine {
+ public:
+  LiveLine() : enabled_(Progress::stderr_is_terminal()) {}
+  LiveLine(const LiveLine&) = delete;
+  LiveLine& operator=(const LiveLine&) = delete;
+  ~LiveLine() { clear(); }
+  /// Redraws the line at most five times per second of device time `t`.
+  void show(double t, const std::string& text) {
+    if (!enabled_ || t - last_ < 0.2) return;
+    last_ = t;
+    std::cerr << "\r\033[K  " << text << std::flush;
+    shown_ = true;
+  }
+  /// Erases the line (call before printing to stdout).
+  void clear() {
+    if (!shown_) return;
+    std::cerr << "\r\033[K" << std::flush;
+    shown_ = false;
+  }
+
+ private:
+  bool enabled_;
+  bool shown_ = false;
+  double last_ = -1.0;
+};
+
+// One guided session: the device, the session and what a person reads.
+class GuideRun {
+ public:
+  explicit GuideRun(const GuideOptions& o);
+  int run();
+
+ private:
+  void greet();
+  void ask();
+  void say(const std::string& line);
+  int stop(int code, const std::string& why);
+  std::optional<int> step();
+  std::optional<int> handle(const calibration::SessionEvent& e);
+  std::optional<int> saturated(const calibration::SessionEvent& e);
+  int finish();
+  void write_calibration(const calibration::GravityNormResult& fit);
+
+  using Kind = calibration::SessionEvent::Kind;
+  const GuideOptions& o_;
+  DeviceOptions dev_;
+  std::unique_ptr<Device> device_;
+  simulation::HandDevice* hand_ = nullptr;
+  std::optional<Sampler> sampler_;
+  std::optional<calibration::GuidedSession> session_;
+  std::optional<PartialRecording> record_;
+  LiveLine live_;
+  int asked_ = 0;
+  int rejected_ = 0;
+  int saturated_ = 0;
+  Kind end_ = Kind::kNone;
+};
+
+DeviceOptions guide_device(const GuideOptions& o) {
   if (!(o.target_bias_mg > 0.0) || !(o.target_scale > 0.0))
     throw ToolError(kExitBadInput, "--target-bias-mg and --target-scale must be positive");
   if (o.max_poses < 12 || o.max_poses > 200)
@@ -96,182 +151,204 @@ int run_guide(const GuideOptions& o) {
   dev.placement_error_deg = 4.0;
   dev.glitch_rate = 0.0005;
   if (o.sim_restless) dev.tremor_g = 0.05;
+  return dev;
+}
+
+GuideRun::GuideRun(const GuideOptions& o) : o_(o), dev_(guide_device(o)) {
   DeviceSpec spec;
-  std::unique_ptr<Device> device = open_device(dev, o.rate, false, &spec);
-  SimDevice* const sim = device->simulated();
+  device_ = open_device(dev_, o.rate, false, &spec);
+  SimDevice* const sim = device_->simulated();
   if (o.sim_restless && sim == nullptr)
     throw ToolError(kExitBadInput, "--sim-restless is for sim devices");
-  Sampler sampler(*device, pick_read_mode(dev.read_mode, *device, o.rate), dev.range, o.rate,
-                  false);
-  simulation::HandDevice* hand = sim != nullptr ? &sim->hand() : nullptr;
-
+  sampler_.emplace(*device_, pick_read_mode(dev_.read_mode, *device_, o.rate), dev_.range, o.rate,
+                   false);
+  if (sim != nullptr) hand_ = &sim->hand();
   calibration::GuidedSessionOptions so;
   so.target_bias = o.target_bias_mg * 1e-3;
   so.target_scale = o.target_scale;
   so.max_poses = o.max_poses;
-  so.clip_low = sampler.full_scale().low;
-  so.clip_high = sampler.full_scale().high;
-  calibration::GuidedSession session(so);
+  so.clip_low = sampler_->full_scale().low;
+  so.clip_high = sampler_->full_scale().high;
+  session_.emplace(so);
+  if (o.record.empty()) return;
+  record_.emplace(o.record,
+                  sampler_->has_thermometer() ? io::RecordingLayout::make(3, {io::Column::kTempC})
+                                              : io::RecordingLayout::make(3),
+                  std::vector<std::string>{"accelcal guide --device " + dev_.device,
+                                           device_->describe(), sampler_->describe(), "unit: g",
+                                           io::full_scale_comment(sampler_->full_scale())},
+                  sampler_->rate_hz());
+}
 
-  std::optional<PartialRecording> record;
-  if (!o.record.empty()) {
-    record.emplace(o.record,
-                   sampler.has_thermometer() ? io::RecordingLayout::make(3, {io::Column::kTempC})
-                                             : io::RecordingLayout::make(3),
-                   std::vector<std::string>{"accelcal guide --device " + dev.device,
-                                            device->describe(), sampler.describe(), "unit: g",
-                                            io::full_scale_comment(sampler.full_scale())},
-                   sampler.rate_hz());
+void GuideRun::say(const std::string& line) {
+  live_.clear();
+  std::cout << line << std::flush;
+}
+
+// What a stop keeps: never a calibration; the recording up to then.
+int GuideRun::stop(int code, const std::string& why) {
+  live_.clear();
+  std::string m = why + "\nno calibration written";
+  if (record_ && record_->keep() > 0) {
+    m += "; the recording so far is in " + record_->working_path();
   }
-  // What a stop keeps: never a calibration; the recording up to then.
-  auto stop = [&](int code, const std::string& why) -> int {
-    std::string m = why + "\nno calibration written";
-    if (record && record->keep() > 0) {
-      m += "; the recording so far is in " + record->working_path();
-    }
-    std::cerr << "error: " << m << "\n";
-    return code;
-  };
+  std::cerr << "error: " << m << "\n";
+  return code;
+}
 
-  std::cout << "accelcal guide: " << device->describe() << "\n"
-            << "  target: bias sigma <= " << o.target_bias_mg
-            << " mg and scale sigma <= " << o.target_scale * 100.0 << " % on every axis; at most "
-            << o.max_poses << " poses\n"
+void GuideRun::greet() {
+  std::cout << "accelcal guide: " << device_->describe() << "\n"
+            << "  target: bias sigma <= " << o_.target_bias_mg
+            << " mg and scale sigma <= " << o_.target_scale * 100.0 << " % on every axis; at most "
+            << o_.max_poses << " poses\n"
             << "  For each pose: put the board down as shown, let go, and keep still until it "
                "says \"measured\".\n";
-  const bool person = ::isatty(STDIN_FILENO) != 0 && !o.yes && !hand;
+  const bool person = ::isatty(STDIN_FILENO) != 0 && !o_.yes && !hand_;
   if (person) {
     std::cout << "Press Enter to start.\n" << std::flush;
     std::string line;
     std::getline(std::cin, line);
   }
+}
 
-  InterruptGuard interrupts;
-  const bool live = Progress::stderr_is_terminal();
-  int asked = 0;
-  int rejected = 0;
-  int saturated = 0;
-  auto ask = [&]() {
-    const calibration::OrientationCandidate& next = session.next_orientation();
-    std::cout << "\n" << placement_instruction(++asked, next) << std::flush;
-    if (hand) hand->move_to(next.u, asked);
-  };
-  ask();
-  double last_live = -1.0;
-  calibration::SessionEvent::Kind end = calibration::SessionEvent::Kind::kNone;
-  while (end == calibration::SessionEvent::Kind::kNone) {
-    if (InterruptGuard::interrupted()) {
-      return stop(kExitInterrupted,
-                  "guide interrupted after " + std::to_string(session.poses().size()) + " poses");
-    }
-    Reading r;
+void GuideRun::ask() {
+  const calibration::OrientationCandidate& next = session_->next_orientation();
+  say("\n" + placement_instruction(++asked_, next));
+  if (hand_) hand_->move_to(next.u, asked_);
+}
+
+// One sample: read, record, push; an exit code when the session must stop.
+std::optional<int> GuideRun::step() {
+  if (InterruptGuard::interrupted()) {
+    return stop(kExitInterrupted,
+                "guide interrupted after " + std::to_string(session_->poses().size()) + " poses");
+  }
+  Reading r;
+  try {
+    r = sampler_->next();
+  } catch (const DeviceFault& e) {
+    return stop(kExitDevice, e.what());
+  }
+  if (record_) {
     try {
-      r = sampler.next();
-    } catch (const DeviceFault& e) {
-      return stop(kExitDevice, e.what());
-    }
-    if (record) {
-      try {
-        record->write(r);
-      } catch (const io::OutputError& e) {
-        return stop(kExitDevice, e.what());  // a full disk: what reached it stays
-      }
-    }
-    const Eigen::Vector3d reading(r.x, r.y, r.z);
-    const calibration::SessionEvent e = session.push(r.t, reading, r.temp_c);
-    if (live && r.t - last_live >= 0.2) {
-      last_live = r.t;
-      std::cerr << "\r  " << live_reading(reading, session.next_orientation().u) << "    \r"
-                << std::flush;
-    }
-    using K = calibration::SessionEvent::Kind;
-    switch (e.kind) {
-      case K::kNone:
-      case K::kMoving: break;
-      case K::kAccepted:
-        saturated = 0;
-        std::cout << "  measured (pose " << session.poses().size() << ", "
-                  << session.pose_names().back() << ")"
-                  << (session.result() ? "; " + sigma_summary(*session.result()) : "") << "\n";
-        ask();
-        break;
-      case K::kTooClose:
-        ++rejected;
-        std::cout << "  not used: " << e.message << "; that adds little. Turn it as shown:\n";
-        ask();
-        break;
-      case K::kSaturated:
-        ++rejected;
-        // Three since the last kept pose, each in an orientation not asked
-        // before (the session never asks for one that pinned again), are no
-        // accident: the range is too small for this sensor, or an axis is stuck.
-        if (++saturated >= 3) {
-          return stop(kExitUndetermined,
-                      std::to_string(saturated) + " poses read at the full scale of +-" +
-                          std::to_string(dev.range) + " g (last: " + e.message +
-                          "): a pinned reading only bounds the acceleration. Use a larger "
-                          "--range, or the sensor is damaged (a proof mass stuck at its stop)");
-        }
-        std::cout << "  not used: " << e.message
-                  << ": a pinned reading only bounds the acceleration. Turn it as shown:\n";
-        ask();
-        break;
-      case K::kMoved:
-        ++rejected;
-        std::cout << "  " << e.message << " (it moved while measured): dropped\n";
-        ask();
-        break;
-      case K::kNeverStill:
-        return stop(kExitUndetermined,
-                    e.message +
-                        ": put the board on a firm surface and let go of it (a held board never "
-                        "keeps still enough)");
-      case K::kCannotCalibrate:
-        return stop(kExitUndetermined, std::to_string(session.poses().size()) +
-                                           " poses cannot determine the calibration: " + e.message);
-      case K::kTargetReached:
-      case K::kPoseLimit:
-        std::cout << "  measured (pose " << session.poses().size() << ", "
-                  << session.pose_names().back() << ")\n";
-        end = e.kind;
-        break;
+      record_->write(r);
+    } catch (const io::OutputError& e) {
+      return stop(kExitDevice, e.what());  // a full disk: what reached it stays
     }
   }
-  if (live) std::cerr << "\r" << std::string(60, ' ') << "\r" << std::flush;
-  if (!session.result()) {
-    return stop(kExitUndetermined, "the poses do not determine a calibration");
+  const Eigen::Vector3d reading(r.x, r.y, r.z);
+  const calibration::SessionEvent e = session_->push(r.t, reading, r.temp_c);
+  live_.show(r.t, live_reading(reading, session_->next_orientation().u));
+  return handle(e);
+}
+
+// Three pinned poses since the last kept one, each in an orientation not
+// asked before, are no accident: the range is too small, or an axis is stuck.
+std::optional<int> GuideRun::saturated(const calibration::SessionEvent& e) {
+  ++rejected_;
+  if (++saturated_ >= 3) {
+    return stop(kExitUndetermined,
+                std::to_string(saturated_) + " poses read at the full scale of +-" +
+                    std::to_string(dev_.range) + " g (last: " + e.message +
+                    "): a pinned reading only bounds the acceleration. Use a larger "
+                    "--range, or the sensor is damaged (a proof mass stuck at its stop)");
   }
-  const calibration::GravityNormResult& fit = *session.result();
+  say("  not used: " + e.message +
+      ": a pinned reading only bounds the acceleration. Turn it as shown:\n");
+  ask();
+  return std::nullopt;
+}
+
+std::optional<int> GuideRun::handle(const calibration::SessionEvent& e) {
+  const std::string pose = std::to_string(session_->poses().size());
+  switch (e.kind) {
+    case Kind::kNone:
+    case Kind::kMoving: return std::nullopt;
+    case Kind::kAccepted:
+      saturated_ = 0;
+      say("  measured (pose " + pose + ", " + session_->pose_names().back() + ")" +
+          (session_->result() ? "; " + sigma_summary(*session_->result()) : "") + "\n");
+      break;
+    case Kind::kTooClose:
+      ++rejected_;
+      say("  not used: " + e.message + "; that adds little. Turn it as shown:\n");
+      break;
+    case Kind::kSaturated: return saturated(e);
+    case Kind::kMoved:
+      ++rejected_;
+      say("  " + e.message + " (it moved while measured): dropped\n");
+      break;
+    case Kind::kNeverStill:
+      return stop(kExitUndetermined,
+                  e.message +
+                      ": put the board on a firm surface and let go of it (a held board never "
+                      "keeps still enough)");
+    case Kind::kCannotCalibrate:
+      return stop(kExitUndetermined,
+                  pose + " poses cannot determine the calibration: " + e.message);
+    case Kind::kTargetReached:
+    case Kind::kPoseLimit:
+      say("  measured (pose " + pose + ", " + session_->pose_names().back() + ")\n");
+      end_ = e.kind;
+      return std::nullopt;
+  }
+  ask();
+  return std::nullopt;
+}
+
+void GuideRun::write_calibration(const calibration::GravityNormResult& fit) {
   io::CalibrationFile cal;
   set_gravity_norm(fit, cal, cal.extra);
   cal.unit = "g";
   cal.gravity = 1.0;
-  cal.extra["source"] = device->describe();
-  cal.extra["session"] = {{"device_seconds", session.session_seconds()},
-                          {"poses", session.poses().size()},
-                          {"rejected", rejected},
-                          {"orientations", session.pose_names()},
-                          {"target_bias_mg", o.target_bias_mg},
-                          {"target_scale", o.target_scale},
-                          {"target_reached", session.target_reached()}};
-  io::write_calibration(o.out, cal);
-  if (record) record->commit();
+  cal.extra["source"] = device_->describe();
+  cal.extra["session"] = {{"device_seconds", session_->session_seconds()},
+                          {"poses", session_->poses().size()},
+                          {"rejected", rejected_},
+                          {"orientations", session_->pose_names()},
+                          {"target_bias_mg", o_.target_bias_mg},
+                          {"target_scale", o_.target_scale},
+                          {"target_reached", session_->target_reached()}};
+  io::write_calibration(o_.out, cal);
+  if (record_) record_->commit();
+}
 
+int GuideRun::finish() {
+  live_.clear();
+  if (!session_->result())
+    return stop(kExitUndetermined, "the poses do not determine a calibration");
+  const calibration::GravityNormResult& fit = *session_->result();
+  write_calibration(fit);
   std::cout << "\naccelcal guide: "
-            << (session.target_reached() ? "target reached" : "stopped at the pose limit")
-            << " with " << session.poses().size() << " poses in "
-            << fixed(session.session_seconds(), 1) << " s of device time"
-            << (rejected > 0 ? " (" + std::to_string(rejected) + " rejected)" : "") << "\n";
-  print_parameters(fit, hand ? &hand->sensor() : nullptr);
+            << (session_->target_reached() ? "target reached" : "stopped at the pose limit")
+            << " with " << session_->poses().size() << " poses in "
+            << fixed(session_->session_seconds(), 1) << " s of device time"
+            << (rejected_ > 0 ? " (" + std::to_string(rejected_) + " rejected)" : "") << "\n";
+  print_parameters(fit, hand_ ? &hand_->sensor() : nullptr);
   std::cout << "\n  residual RMS " << fixed(fit.residual_rms * 1000.0, 3) << " mg; "
             << sigma_summary(fit) << "\n";
-  if (!session.target_reached()) {
+  if (!session_->target_reached()) {
     std::cout << "  warning: the target was not reached; more poses (--max-poses) or a stiller "
                  "setup would help\n";
   }
-  std::cout << "  wrote " << io::output_display_name(o.out)
-            << (record ? " and " + io::output_display_name(o.record) : "") << "\n";
+  std::cout << "  wrote " << io::output_display_name(o_.out)
+            << (record_ ? " and " + io::output_display_name(o_.record) : "") << "\n";
   return kExitOk;
+}
+
+int GuideRun::run() {
+  greet();
+  InterruptGuard interrupts;
+  ask();
+  while (end_ == Kind::kNone) {
+    if (const std::optional<int> code = step()) return *code;
+  }
+  return finish();
+}
+
+int run_guide(const GuideOptions& o) {
+  GuideRun run(o);
+  return run.run();
 }
 
 }  // namespace

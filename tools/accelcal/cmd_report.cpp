@@ -23,6 +23,7 @@
 #include "poses.hpp"
 #include "recording_input.hpp"
 #include "svg.hpp"
+#include "text.hpp"
 
 namespace accelcal::tool {
 namespace {
@@ -36,12 +37,6 @@ struct ReportOptions {
   std::string out;
   InputOptions in;
 };
-
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
 
 // The calibrated reading in g of one raw reading (unused slots 0), and
 // whether it exists (a 2-axis inverse can refuse a degenerate calibration).
