@@ -139,6 +139,161 @@ int read_blob(const std::string& blob_path, const std::string& out) {
                                      "): the reading or the calibration is out of range");
 }
 
+// What apply met among the rows, for the warnings after them.
+struct ApplyCounts {
+  std::size_t clamped = 0, undefined = 0, no_temp = 0, pinned = 0;
+};
+
+std::vector<std::string> apply_columns(int axes) {
+  if (axes == 3) return {"t", "gx", "gy", "gz", "roll_deg", "pitch_deg", "theta_deg", "phi_deg"};
+  if (axes == 2) return {"t", "gx", "gz", "phi_deg"};
+  return {"t", "gx", "alpha_deg"};
+}
+
+// t as read; g to 0.1 µg and angles to 1e-5 degree (far below any
+// accelerometer's noise), which formats several times faster.
+std::vector<int> apply_decimals(const std::vector<std::string>& columns) {
+  std::vector<int> decimals(columns.size(), 7);
+  decimals[0] = -1;
+  for (std::size_t i = 1; i < columns.size(); ++i)
+    if (columns[i].size() > 4 && columns[i].compare(columns[i].size() - 4, 4, "_deg") == 0)
+      decimals[i] = 5;
+  return decimals;
+}
+
+// One row at a time: the calibrated reading and its angles.
+class RowCorrector {
+ public:
+  RowCorrector(const io::CalibrationFile& cal, int axes)
+      : axes_(axes),
+        p1_{cal.one.a, cal.one.b},
+        inv2_(Axis2Inverse<double>::create(axis2_params(cal.two))),
+        c3_{cal.three.correction, cal.three.bias},
+        drift_(io::bias_drift(cal)) {}
+
+  /// A fitted bias drift is removed at the row's temp_c; a row without one
+  /// is corrected with the bias at the reference temperature, and counted.
+  void remove_drift(io::Sample& s, ApplyCounts& counts) const {
+    if (!drift_) return;
+    if (!std::isfinite(s.temp_c)) {
+      ++counts.no_temp;
+      return;
+    }
+    const Eigen::Vector3d r = drift_->remove(
+        Eigen::Vector3d(s.ax, std::isfinite(s.ay) ? s.ay : 0.0, std::isfinite(s.az) ? s.az : 0.0),
+        s.temp_c);
+    s.ax = r.x();
+    if (axes_ == 3) s.ay = r.y();
+    if (axes_ >= 2) s.az = r.z();
+  }
+
+  void write(const io::RecordingReader& reader, io::CsvWriter& writer, const io::Sample& s,
+             ApplyCounts& counts) const {
+    if (axes_ == 1) {
+      const Result<Axis1Angle<double>> a = invert_axis1(p1_, s.ax);
+      if (!a.ok()) not_a_reading(reader, a.status().message());
+      if (!std::isfinite(a->g)) not_a_reading(reader, "the corrected reading overflows");
+      counts.clamped += a->clamped ? 1 : 0;
+      writer.row({s.t, a->g, a->alpha / kDeg});
+    } else if (axes_ == 2) {
+      const Result<Axis2Angle<double>> a = inv2_->invert(s.ax, s.az);
+      if (!a.ok()) not_a_reading(reader, a.status().message());
+      if (!std::isfinite(a->gx) || !std::isfinite(a->gz)) {
+        not_a_reading(reader, "the corrected reading overflows");
+      }
+      writer.row({s.t, a->gx, a->gz, a->phi / kDeg});
+    } else {
+      write_3axis(reader, writer, s, counts);
+    }
+  }
+
+  const std::optional<io::BiasDrift>& drift() const { return drift_; }
+
+ private:
+  void write_3axis(const io::RecordingReader& reader, io::CsvWriter& writer, const io::Sample& s,
+                   ApplyCounts& counts) const {
+    const Result<Vector3<double>> g = correct_axis3(c3_, Vector3<double>(s.ax, s.ay, s.az));
+    if (!g.ok() || !g->allFinite()) {
+      not_a_reading(reader, g.ok() ? "the corrected reading overflows" : g.status().message());
+    }
+    const auto sph = spherical_from_gravity(*g);
+    const auto rp = roll_pitch_from_gravity(*g);
+    // A zero vector has no direction: angles 0, counted in a warning.
+    if (!sph.ok() || !rp.ok()) ++counts.undefined;
+    const double row[8] = {s.t,
+                           (*g)(0),
+                           (*g)(1),
+                           (*g)(2),
+                           rp.ok() ? rp->roll / kDeg : 0.0,
+                           rp.ok() ? rp->pitch / kDeg : 0.0,
+                           sph.ok() ? sph->theta / kDeg : 0.0,
+                           sph.ok() ? sph->phi / kDeg : 0.0};
+    writer.row(row, 8);
+  }
+
+  int axes_;
+  Axis1Params<double> p1_;
+  Result<Axis2Inverse<double>> inv2_;
+  Axis3Correction<double> c3_;
+  std::optional<io::BiasDrift> drift_;
+};
+
+void print_apply_warnings(const ApplyCounts& c, const std::optional<io::FullScale>& full_scale,
+                          const std::optional<io::BiasDrift>& drift) {
+  if (c.no_temp > 0)
+    std::cerr << "warning: " << c.no_temp << " rows have no temp_c: the calibration's bias drift "
+              << "was not applied to them (bias at " << drift->reference_c << " C used)\n";
+  if (c.pinned > 0) {
+    std::cerr << "warning: " << c.pinned << " rows read at the recording's full scale ("
+              << full_scale->low << " .. " << full_scale->high
+              << "): what they calibrate to is a bound, not a measurement\n";
+  }
+  if (c.clamped > 0)
+    std::cerr << "warning: " << c.clamped
+              << " readings beyond +-1 g were clamped (alpha 0 or 180)\n";
+  if (c.undefined > 0)
+    std::cerr << "warning: " << c.undefined
+              << " readings calibrate to a zero vector: their angles are undefined, written as 0\n";
+}
+
+// The recording's rows, calibrated, into --out.
+int apply_recording(const io::CalibrationFile& cal, const ApplyOptions& o) {
+  io::RecordingReader reader = open_input_reader(o.input, o.in);
+  for (const std::string& w : reader.warnings()) std::cerr << "warning: " << w << "\n";
+  const std::size_t header_warnings = reader.warnings().size();
+  const int axes = reader.layout().axes;
+  require_same_axes(axes, reader.source(), cal.axes, o.cal);
+  // Everything that can be refused is checked before the output exists.
+  if (const std::string problem = unusable(cal); !problem.empty())
+    throw ToolError(kExitBadInput, o.cal + ": " + problem);
+  const RowCorrector corrector(cal, axes);
+  const std::vector<std::string> columns = apply_columns(axes);
+  io::AtomicOutput out(o.out);
+  io::CsvWriter writer(out, columns, {"accelcal apply --cal " + o.cal});
+  writer.set_decimals(apply_decimals(columns));
+  ApplyCounts counts;
+  const std::optional<io::FullScale> full_scale = reader.full_scale();
+  io::Sample s;
+  Progress bar("apply");
+  std::uint64_t rows = 0;
+  while (reader.next(s)) {
+    if ((++rows & 0xffff) == 0) bar.update(reader.bytes_consumed(), reader.size_hint());
+    if (full_scale && (full_scale->saturated(s.ax) || (axes == 3 && full_scale->saturated(s.ay)) ||
+                       (axes >= 2 && full_scale->saturated(s.az)))) {
+      ++counts.pinned;
+    }
+    corrector.remove_drift(s, counts);
+    corrector.write(reader, writer, s, counts);
+  }
+  out.commit();
+  bar.finish();
+  // Those the reader met among the rows (a full-scale comment after the header).
+  for (std::size_t i = header_warnings; i < reader.warnings().size(); ++i)
+    std::cerr << "warning: " << reader.warnings()[i] << "\n";
+  print_apply_warnings(counts, full_scale, corrector.drift());
+  return kExitOk;
+}
+
 int run_apply(const ApplyOptions& o) {
   if (!o.blob.empty() && o.cal.empty()) {
     if (o.out.empty()) throw ToolError(kExitBadInput, "--blob IN.bin needs --out CAL.json");
@@ -155,115 +310,7 @@ int run_apply(const ApplyOptions& o) {
   }
   if (o.input.empty() || o.out.empty())
     throw ToolError(kExitBadInput, "--input REC.csv and --out OUT.csv are required");
-
-  io::RecordingReader reader = open_input_reader(o.input, o.in);
-  for (const std::string& w : reader.warnings()) std::cerr << "warning: " << w << "\n";
-  const std::size_t header_warnings = reader.warnings().size();
-  const int axes = reader.layout().axes;
-  require_same_axes(axes, reader.source(), cal.axes, o.cal);
-
-  std::vector<std::string> columns;
-  if (axes == 3) columns = {"t", "gx", "gy", "gz", "roll_deg", "pitch_deg", "theta_deg", "phi_deg"};
-  if (axes == 2) columns = {"t", "gx", "gz", "phi_deg"};
-  if (axes == 1) columns = {"t", "gx", "alpha_deg"};
-
-  // Everything that can be refused is checked before the output exists.
-  if (const std::string problem = unusable(cal); !problem.empty())
-    throw ToolError(kExitBadInput, o.cal + ": " + problem);
-  const Axis1Params<double> p1{cal.one.a, cal.one.b};
-  const Result<Axis2Inverse<double>> inv2 = Axis2Inverse<double>::create(axis2_params(cal.two));
-  const Axis3Correction<double> c3{cal.three.correction, cal.three.bias};
-
-  io::AtomicOutput out(o.out);
-  io::CsvWriter writer(out, columns, {"accelcal apply --cal " + o.cal});
-  // t as read; g to 0.1 µg and angles to 1e-5 degree (far below any
-  // accelerometer's noise), which formats several times faster.
-  std::vector<int> decimals(columns.size(), 7);
-  decimals[0] = -1;
-  for (std::size_t i = 1; i < columns.size(); ++i)
-    if (columns[i].size() > 4 && columns[i].compare(columns[i].size() - 4, 4, "_deg") == 0)
-      decimals[i] = 5;
-  writer.set_decimals(decimals);
-  // A fitted bias drift is removed at each row's temp_c; rows without one
-  // are corrected with the bias at the reference temperature, and counted.
-  const std::optional<io::BiasDrift> drift = io::bias_drift(cal);
-  std::size_t clamped = 0, undefined = 0, no_temp = 0, pinned = 0;
-  const std::optional<io::FullScale> full_scale = reader.full_scale();
-  io::Sample s;
-  double row[8];
-  Progress bar("apply");
-  std::uint64_t rows = 0;
-  while (reader.next(s)) {
-    if ((++rows & 0xffff) == 0) bar.update(reader.bytes_consumed(), reader.size_hint());
-    if (full_scale && (full_scale->saturated(s.ax) || (axes == 3 && full_scale->saturated(s.ay)) ||
-                       (axes >= 2 && full_scale->saturated(s.az)))) {
-      ++pinned;
-    }
-    if (drift) {
-      if (std::isfinite(s.temp_c)) {
-        const Eigen::Vector3d r =
-            drift->remove(Eigen::Vector3d(s.ax, std::isfinite(s.ay) ? s.ay : 0.0,
-                                          std::isfinite(s.az) ? s.az : 0.0),
-                          s.temp_c);
-        s.ax = r.x();
-        if (axes == 3) s.ay = r.y();
-        if (axes >= 2) s.az = r.z();
-      } else {
-        ++no_temp;
-      }
-    }
-    if (axes == 1) {
-      const Result<Axis1Angle<double>> a = invert_axis1(p1, s.ax);
-      if (!a.ok()) not_a_reading(reader, a.status().message());
-      if (!std::isfinite(a->g)) not_a_reading(reader, "the corrected reading overflows");
-      clamped += a->clamped ? 1 : 0;
-      writer.row({s.t, a->g, a->alpha / kDeg});
-    } else if (axes == 2) {
-      const Result<Axis2Angle<double>> a = inv2->invert(s.ax, s.az);
-      if (!a.ok()) not_a_reading(reader, a.status().message());
-      if (!std::isfinite(a->gx) || !std::isfinite(a->gz)) {
-        not_a_reading(reader, "the corrected reading overflows");
-      }
-      writer.row({s.t, a->gx, a->gz, a->phi / kDeg});
-    } else {
-      const Result<Vector3<double>> g = correct_axis3(c3, Vector3<double>(s.ax, s.ay, s.az));
-      if (!g.ok() || !g->allFinite()) {
-        not_a_reading(reader, g.ok() ? "the corrected reading overflows" : g.status().message());
-      }
-      const auto sph = spherical_from_gravity(*g);
-      const auto rp = roll_pitch_from_gravity(*g);
-      // A zero vector has no direction: angles 0, counted in a warning.
-      if (!sph.ok() || !rp.ok()) ++undefined;
-      row[0] = s.t;
-      row[1] = (*g)(0);
-      row[2] = (*g)(1);
-      row[3] = (*g)(2);
-      row[4] = rp.ok() ? rp->roll / kDeg : 0.0;
-      row[5] = rp.ok() ? rp->pitch / kDeg : 0.0;
-      row[6] = sph.ok() ? sph->theta / kDeg : 0.0;
-      row[7] = sph.ok() ? sph->phi / kDeg : 0.0;
-      writer.row(row, 8);
-    }
-  }
-  out.commit();
-  bar.finish();
-  // Those the reader met among the rows (a full-scale comment after the header).
-  for (std::size_t i = header_warnings; i < reader.warnings().size(); ++i)
-    std::cerr << "warning: " << reader.warnings()[i] << "\n";
-  if (no_temp > 0)
-    std::cerr << "warning: " << no_temp << " rows have no temp_c: the calibration's bias drift "
-              << "was not applied to them (bias at " << drift->reference_c << " C used)\n";
-  if (pinned > 0) {
-    std::cerr << "warning: " << pinned << " rows read at the recording's full scale ("
-              << full_scale->low << " .. " << full_scale->high
-              << "): what they calibrate to is a bound, not a measurement\n";
-  }
-  if (clamped > 0)
-    std::cerr << "warning: " << clamped << " readings beyond +-1 g were clamped (alpha 0 or 180)\n";
-  if (undefined > 0)
-    std::cerr << "warning: " << undefined
-              << " readings calibrate to a zero vector: their angles are undefined, written as 0\n";
-  return kExitOk;
+  return apply_recording(cal, o);
 }
 
 }  // namespace

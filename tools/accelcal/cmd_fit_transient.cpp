@@ -28,21 +28,25 @@ struct FitOptions {
   InputOptions in;
 };
 
-int run_fit(const FitOptions& o) {
-  if (o.from >= o.to) throw ToolError(kExitBadInput, "--from must be before --to");
-  const io::Recording rec = read_input_recording(o.input, "fit-transient", o.in);
+using NamedAxes = std::vector<std::pair<std::string, const std::vector<double>*>>;
 
-  // The axes of the recording, by name, as the fit's columns.
-  std::vector<std::pair<std::string, const std::vector<double>*>> axes = {{"ax", &rec.ax}};
+// The axes of the recording, by name, as the fit's columns.
+NamedAxes named_axes(const io::Recording& rec, const std::string& wanted) {
+  NamedAxes axes = {{"ax", &rec.ax}};
   if (rec.axes() == 3) axes.push_back({"ay", &rec.ay});
   if (rec.axes() >= 2) axes.push_back({"az", &rec.az});
-  if (o.axis != "auto") {
+  if (wanted != "auto") {
     bool found = false;
-    for (const auto& a : axes) found = found || a.first == o.axis;
+    for (const auto& a : axes) found = found || a.first == wanted;
     if (!found)
-      throw ToolError(kExitBadInput, "--axis " + o.axis + ": the recording has no such axis");
+      throw ToolError(kExitBadInput, "--axis " + wanted + ": the recording has no such axis");
   }
+  return axes;
+}
 
+// The fit of the rows between --from and --to.
+calibration::TransientFit fit_segment(const io::Recording& rec, const NamedAxes& axes,
+                                      const FitOptions& o) {
   std::vector<std::size_t> rows;
   for (std::size_t i = 0; i < rec.size(); ++i)
     if (rec.t[i] >= o.from && rec.t[i] <= o.to) rows.push_back(i);
@@ -57,48 +61,39 @@ int run_fit(const FitOptions& o) {
     for (std::size_t k = 0; k < axes.size(); ++k)
       x(r, static_cast<Eigen::Index>(k)) = (*axes[k].second)[i];
   }
-
-  const Result<calibration::TransientFit> fit = calibration::fit_transient(t, x);
+  Result<calibration::TransientFit> fit = calibration::fit_transient(t, x);
   if (!fit.ok()) {
     throw ToolError(kExitUndetermined,
                     rec.source + ": the transient fit failed (" + fit.status().message() +
                         "); try a segment that starts at the release and holds several swings");
   }
-  // The reported axis: the one asked for, or the largest swing.
-  std::size_t pick = 0;
-  for (std::size_t k = 0; k < axes.size(); ++k) {
-    if (o.axis == axes[k].first) pick = k;
-    if (o.axis == "auto" && fit->axes[k].amplitude > fit->axes[pick].amplitude) pick = k;
-  }
-  if (!fit->oscillation()) {
-    const auto& a = fit->axes[pick];
-    throw ToolError(kExitUndetermined, rec.source + ": no damped oscillation in the segment; " +
-                                           axes[pick].first + " holds still at " +
-                                           std::to_string(a.offset) + " +- " +
-                                           std::to_string(a.offset_sigma) + " (robust mean)");
-  }
+  return std::move(fit).value();
+}
 
-  const calibration::TransientAxisFit& a = fit->axes[pick];
+// The fit JSON: the reported axis at the top level, every axis in "axes".
+nlohmann::ordered_json fit_json(const calibration::TransientFit& fit, const NamedAxes& axes,
+                                std::size_t pick) {
+  const calibration::TransientAxisFit& a = fit.axes[pick];
   nlohmann::ordered_json j = {
       {"amplitude", a.amplitude},
       {"amplitude_sigma", a.amplitude_sigma},
-      {"damping", fit->damping},
-      {"damping_sigma", fit->damping_sigma},
-      {"omega", fit->omega},
-      {"omega_sigma", fit->omega_sigma},
+      {"damping", fit.damping},
+      {"damping_sigma", fit.damping_sigma},
+      {"omega", fit.omega},
+      {"omega_sigma", fit.omega_sigma},
       {"phase", a.phase},
       {"phase_sigma", a.phase_sigma},
       {"offset", a.offset},
       {"offset_sigma", a.offset_sigma},
       {"residual_rms", a.residual_rms},
       {"axis", axes[pick].first},
-      {"t0", fit->t0},
-      {"samples", fit->samples},
+      {"t0", fit.t0},
+      {"samples", fit.samples},
       {"model",
        "x(tau) = offset - amplitude*exp(-damping*tau)*sin(omega*tau + phase), tau = t - t0"}};
   nlohmann::ordered_json per_axis = nlohmann::ordered_json::array();
   for (std::size_t k = 0; k < axes.size(); ++k) {
-    const auto& f = fit->axes[k];
+    const auto& f = fit.axes[k];
     per_axis.push_back({{"axis", axes[k].first},
                         {"amplitude", f.amplitude},
                         {"amplitude_sigma", f.amplitude_sigma},
@@ -109,10 +104,31 @@ int run_fit(const FitOptions& o) {
                         {"residual_rms", f.residual_rms}});
   }
   j["axes"] = per_axis;
-  io::write_file_atomically(o.out, j.dump(2) + "\n");
+  return j;
+}
+
+int run_fit(const FitOptions& o) {
+  if (o.from >= o.to) throw ToolError(kExitBadInput, "--from must be before --to");
+  const io::Recording rec = read_input_recording(o.input, "fit-transient", o.in);
+  const NamedAxes axes = named_axes(rec, o.axis);
+  const calibration::TransientFit fit = fit_segment(rec, axes, o);
+  // The reported axis: the one asked for, or the largest swing.
+  std::size_t pick = 0;
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    if (o.axis == axes[k].first) pick = k;
+    if (o.axis == "auto" && fit.axes[k].amplitude > fit.axes[pick].amplitude) pick = k;
+  }
+  const calibration::TransientAxisFit& a = fit.axes[pick];
+  if (!fit.oscillation()) {
+    throw ToolError(kExitUndetermined, rec.source + ": no damped oscillation in the segment; " +
+                                           axes[pick].first + " holds still at " +
+                                           std::to_string(a.offset) + " +- " +
+                                           std::to_string(a.offset_sigma) + " (robust mean)");
+  }
+  io::write_file_atomically(o.out, fit_json(fit, axes, pick).dump(2) + "\n");
   std::cerr << "fit-transient: " << axes[pick].first << ": amplitude " << a.amplitude << " +- "
-            << a.amplitude_sigma << ", damping " << fit->damping << " +- " << fit->damping_sigma
-            << " 1/s, omega " << fit->omega << " +- " << fit->omega_sigma << " rad/s, offset "
+            << a.amplitude_sigma << ", damping " << fit.damping << " +- " << fit.damping_sigma
+            << " 1/s, omega " << fit.omega << " +- " << fit.omega_sigma << " rad/s, offset "
             << a.offset << " +- " << a.offset_sigma << "\n";
   return kExitOk;
 }

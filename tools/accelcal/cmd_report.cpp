@@ -147,156 +147,184 @@ window.addEventListener('load', function () {
 </script>
 )";
 
-int run_report(const ReportOptions& o) {
-  const io::CalibrationFile cal = io::read_calibration(o.cal);
-  const io::Recording rec = read_input_recording(o.input, "report", o.in);
-  require_same_axes(rec.axes(), rec.source, cal.axes, o.cal);
-  if (cal.axes == 3 && std::abs(cal.three.correction.determinant()) == 0.0)
+// What the report shows: the recording, its calibration and the poses found.
+struct ReportData {
+  const ReportOptions& options;
+  io::CalibrationFile cal;
+  io::Recording rec;
+  std::vector<std::string> warnings{};
+  std::vector<PoseEstimate> poses{};
+  double g = 1.0;  ///< gravity in the readings' unit
+  std::vector<svg::Span> spans{};
+};
+
+// Per pose: its label, calibrated direction, residual and that residual's 1σ.
+struct PoseResiduals {
+  std::vector<std::string> labels;
+  std::vector<Eigen::Vector3d> dirs;
+  std::vector<double> err_mg, sig_mg;
+};
+
+ReportData read_report_inputs(const ReportOptions& o) {
+  ReportData d{o, io::read_calibration(o.cal), read_input_recording(o.input, "report", o.in)};
+  require_same_axes(d.rec.axes(), d.rec.source, d.cal.axes, o.cal);
+  if (d.cal.axes == 3 && std::abs(d.cal.three.correction.determinant()) == 0.0)
     throw ToolError(kExitBadInput, o.cal + ": the correction matrix is singular");
-  const double g = cal.gravity.value_or(1.0) > 0.0 ? cal.gravity.value_or(1.0) : 1.0;
+  d.g = d.cal.gravity.value_or(1.0) > 0.0 ? d.cal.gravity.value_or(1.0) : 1.0;
+  d.poses = find_poses(d.rec, d.warnings);
+  for (const PoseEstimate& p : d.poses) d.spans.push_back({p.t_begin, p.t_end});
+  return d;
+}
 
-  std::vector<std::string> warnings;
-  const std::vector<PoseEstimate> poses = find_poses(rec, warnings);
-  const Calibrator calibrate(cal);
+// 1. The recording, with the still poses shaded.
+std::string recording_plot(const ReportData& d) {
+  std::vector<svg::Series> series;
+  const char* names[3] = {"ax", "ay", "az"};
+  const char* colors[3] = {"#4c78a8", "#f58518", "#54a24b"};
+  const std::vector<const std::vector<double>*> cols = {&d.rec.ax, &d.rec.ay, &d.rec.az};
+  for (int k = 0; k < 3; ++k) {
+    if (d.rec.axes() == 1 && k > 0) break;
+    if (d.rec.axes() == 2 && k == 1) continue;
+    svg::Series s{names[k], colors[k], {}, {}, false};
+    svg::decimate(d.rec.t, *cols[static_cast<std::size_t>(k)], kBuckets, s.x, s.y);
+    series.push_back(std::move(s));
+  }
+  svg::Axes a;
+  a.title =
+      "The recording, with the " + std::to_string(d.poses.size()) + " still poses found shaded";
+  a.x_label = "t, s";
+  a.y_label = "reading, " + d.cal.unit.value_or("unit");
+  a.spans = d.spans;
+  return svg::line_plot(series, a);
+}
 
-  // Per sample: raw channels, the norm before (in units of gravity) and after.
-  const std::size_t n = rec.size();
+// 2. The norm of every sample before (in units of gravity) and after.
+std::string norm_plot(const ReportData& d, const Calibrator& calibrate) {
+  const std::size_t n = d.rec.size();
   std::vector<double> before(n), after(n);
   for (std::size_t i = 0; i < n; ++i) {
-    Eigen::Vector3d r(rec.ax[i], rec.axes() == 3 ? rec.ay[i] : 0.0,
-                      rec.axes() >= 2 ? rec.az[i] : 0.0);
-    before[i] = r.norm() / g;
-    after[i] = calibrate(r, rec.has(io::Column::kTempC) ? rec.temp_c[i] : std::nan("")).norm();
+    Eigen::Vector3d r(d.rec.ax[i], d.rec.axes() == 3 ? d.rec.ay[i] : 0.0,
+                      d.rec.axes() >= 2 ? d.rec.az[i] : 0.0);
+    before[i] = r.norm() / d.g;
+    after[i] = calibrate(r, d.rec.has(io::Column::kTempC) ? d.rec.temp_c[i] : std::nan("")).norm();
   }
-  std::vector<svg::Span> spans;
-  for (const PoseEstimate& p : poses) spans.push_back({p.t_begin, p.t_end});
-
-  std::string body;
-  // 1. The recording.
-  {
-    std::vector<svg::Series> series;
-    const char* names[3] = {"ax", "ay", "az"};
-    const char* colors[3] = {"#4c78a8", "#f58518", "#54a24b"};
-    const std::vector<const std::vector<double>*> cols = {&rec.ax, &rec.ay, &rec.az};
-    for (int k = 0; k < 3; ++k) {
-      if (rec.axes() == 1 && k > 0) break;
-      if (rec.axes() == 2 && k == 1) continue;
-      svg::Series s{names[k], colors[k], {}, {}, false};
-      svg::decimate(rec.t, *cols[static_cast<std::size_t>(k)], kBuckets, s.x, s.y);
-      series.push_back(std::move(s));
-    }
-    svg::Axes a;
-    a.title =
-        "The recording, with the " + std::to_string(poses.size()) + " still poses found shaded";
-    a.x_label = "t, s";
-    a.y_label = "reading, " + cal.unit.value_or("unit");
-    a.spans = spans;
-    body += svg::line_plot(series, a);
-  }
-  // 2. The norm, before and after.
-  {
-    svg::Series b{"raw / gravity", "#999999", {}, {}, false};
-    svg::Series c{"calibrated", "#e45756", {}, {}, false};
-    svg::decimate(rec.t, before, kBuckets, b.x, b.y);
-    svg::decimate(rec.t, after, kBuckets, c.x, c.y);
-    svg::Axes a;
-    a.title = cal.axes == 1 ? "|reading| before and after calibration (1 axis: |cos alpha|)"
+  svg::Series b{"raw / gravity", "#999999", {}, {}, false};
+  svg::Series c{"calibrated", "#e45756", {}, {}, false};
+  svg::decimate(d.rec.t, before, kBuckets, b.x, b.y);
+  svg::decimate(d.rec.t, after, kBuckets, c.x, c.y);
+  svg::Axes a;
+  a.title = d.cal.axes == 1 ? "|reading| before and after calibration (1 axis: |cos alpha|)"
                             : "|reading| before and after calibration: still poses read 1 g";
-    a.x_label = "t, s";
-    a.y_label = "norm, g";
-    a.spans = spans;
-    a.reference_lines = {1.0};
-    body += svg::line_plot({b, c}, a);
-  }
-  // 3. Per-pose residuals (mg), with each pose's 1σ.
-  std::vector<std::string> labels;
-  std::vector<double> err_mg, sig_mg;
-  std::vector<Eigen::Vector3d> dirs;
-  for (const PoseEstimate& p : poses) {
+  a.x_label = "t, s";
+  a.y_label = "norm, g";
+  a.spans = d.spans;
+  a.reference_lines = {1.0};
+  return svg::line_plot({b, c}, a);
+}
+
+// The residual the model offers (the norm for 2 and 3 axes; for one axis the
+// known angle's cos α when the fixture gave it), and its σ: the reading's σ
+// through the calibration, linearised.
+PoseResiduals pose_residuals(const ReportData& d, const Calibrator& calibrate) {
+  PoseResiduals r;
+  for (const PoseEstimate& p : d.poses) {
     const Eigen::Vector3d u = calibrate(p.mean, p.temp_c);
-    labels.push_back(std::to_string(p.label));
-    dirs.push_back(u);
-    // The residual the model offers: the norm for 2 and 3 axes; for one axis
-    // the known angle's cos α when the fixture gave it.
+    r.labels.push_back(std::to_string(p.label));
+    r.dirs.push_back(u);
     double e = u.norm() - 1.0;
-    if (cal.axes == 1) e = p.has_known ? u.x() - std::cos(p.known.x() * kDeg) : std::nan("");
-    err_mg.push_back(1e3 * e);
-    // σ of the residual: the reading's σ through the calibration (linearised).
+    if (d.cal.axes == 1) e = p.has_known ? u.x() - std::cos(p.known.x() * kDeg) : std::nan("");
+    r.err_mg.push_back(1e3 * e);
     Eigen::Vector3d h = Eigen::Vector3d::Zero();
     for (int k = 0; k < 3; ++k) {
-      Eigen::Vector3d d = p.mean;
-      const double step = 1e-6 * g;
-      d[k] += step;
-      const Eigen::Vector3d u2 = calibrate(d, p.temp_c);
-      h[k] = ((cal.axes == 1 ? u2.x() - u.x() : u2.norm() - u.norm())) / step;
+      Eigen::Vector3d m = p.mean;
+      const double step = 1e-6 * d.g;
+      m[k] += step;
+      const Eigen::Vector3d u2 = calibrate(m, p.temp_c);
+      h[k] = ((d.cal.axes == 1 ? u2.x() - u.x() : u2.norm() - u.norm())) / step;
     }
-    sig_mg.push_back(1e3 * h.cwiseProduct(p.mean_sigma).norm());
+    r.sig_mg.push_back(1e3 * h.cwiseProduct(p.mean_sigma).norm());
   }
-  {
-    svg::Axes a;
-    a.title = cal.axes == 1 ? "Per-pose residual: calibrated reading - cos(angle), with 1 sigma"
+  return r;
+}
+
+// 3. Per-pose residuals (mg), with each pose's 1σ.
+std::string residual_plot(const ReportData& d, const PoseResiduals& r) {
+  svg::Axes a;
+  a.title = d.cal.axes == 1 ? "Per-pose residual: calibrated reading - cos(angle), with 1 sigma"
                             : "Per-pose residual: |calibrated mean| - 1 g, with 1 sigma";
-    a.x_label = "pose";
-    a.y_label = "mg";
-    a.reference_lines = {0.0};
-    body += svg::bar_plot(labels, err_mg, sig_mg, a);
+  a.x_label = "pose";
+  a.y_label = "mg";
+  a.reference_lines = {0.0};
+  return svg::bar_plot(r.labels, r.err_mg, r.sig_mg, a);
+}
+
+// 4. Where the poses were: the sphere, the circle, or a 1-axis sensor's cosine.
+std::string poses_plot(const ReportData& d, const PoseResiduals& r) {
+  if (d.cal.axes == 3) {
+    return svg::sphere_plot(r.dirs, r.labels,
+                            "The poses' calibrated directions of gravity (equal-area view)");
   }
-  // 4. Where the poses were.
-  if (cal.axes == 3) {
-    body += svg::sphere_plot(dirs, labels,
-                             "The poses' calibrated directions of gravity (equal-area view)");
-  } else if (cal.axes == 2) {
+  if (d.cal.axes == 2) {
     std::vector<Eigen::Vector2d> pts;
-    for (const auto& d : dirs) pts.emplace_back(d.x(), d.z());
-    body += svg::circle_plot(pts, labels, "The poses on the circle of orientations", "gx", "gz");
-  } else {
-    svg::Series s{"poses", "#e45756", {}, {}, true};
-    svg::Series model{"cos(angle)", "#999999", {}, {}, false};
-    for (std::size_t i = 0; i < poses.size(); ++i) {
-      s.x.push_back(poses[i].has_known ? poses[i].known.x()
-                                       : std::acos(std::clamp(dirs[i].x(), -1.0, 1.0)) / kDeg);
-      s.y.push_back(dirs[i].x());
-    }
-    for (int deg = 0; deg <= 360; deg += 5) {
-      model.x.push_back(deg);
-      model.y.push_back(std::cos(deg * kDeg));
-    }
-    svg::Axes a;
-    a.title = "The poses against the model (angle from the fixture, else from the reading)";
-    a.x_label = "angle, deg";
-    a.y_label = "calibrated reading, g";
-    body += svg::line_plot({model, s}, a);
+    for (const auto& u : r.dirs) pts.emplace_back(u.x(), u.z());
+    return svg::circle_plot(pts, r.labels, "The poses on the circle of orientations", "gx", "gz");
   }
+  svg::Series s{"poses", "#e45756", {}, {}, true};
+  svg::Series model{"cos(angle)", "#999999", {}, {}, false};
+  for (std::size_t i = 0; i < d.poses.size(); ++i) {
+    s.x.push_back(d.poses[i].has_known ? d.poses[i].known.x()
+                                       : std::acos(std::clamp(r.dirs[i].x(), -1.0, 1.0)) / kDeg);
+    s.y.push_back(r.dirs[i].x());
+  }
+  for (int deg = 0; deg <= 360; deg += 5) {
+    model.x.push_back(deg);
+    model.y.push_back(std::cos(deg * kDeg));
+  }
+  svg::Axes a;
+  a.title = "The poses against the model (angle from the fixture, else from the reading)";
+  a.x_label = "angle, deg";
+  a.y_label = "calibrated reading, g";
+  return svg::line_plot({model, s}, a);
+}
 
+// The page: what was calibrated and from what, the parameters, the plots.
+std::string report_page(const ReportData& d, const PoseResiduals& r, const std::string& plots) {
   double worst = 0.0;
-  for (double e : err_mg)
+  for (double e : r.err_mg)
     if (std::isfinite(e)) worst = std::max(worst, std::abs(e));
-
+  const io::CalibrationFile& cal = d.cal;
   std::string html =
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>"
       "accelcal report: " +
-      svg::escape(rec.source) + "</title>\n" + kStyle + "</head>\n<body>\n";
+      svg::escape(d.rec.source) + "</title>\n" + kStyle + "</head>\n<body>\n";
   html += "<h1>Calibration report</h1>\n<table class=\"info\">";
   const auto info = [&](const std::string& k, const std::string& v) {
     html += "<tr><td>" + svg::escape(k) + "</td><td>" + svg::escape(v) + "</td></tr>";
   };
-  info("recording", rec.source + " (" + std::to_string(n) + " samples, " +
-                        std::to_string(rec.axes()) + " axes)");
-  info("calibration", o.cal + " (" + cal.method + ", " + std::to_string(cal.poses) + " poses, " +
-                          std::to_string(cal.samples_used) + " samples)");
+  info("recording", d.rec.source + " (" + std::to_string(d.rec.size()) + " samples, " +
+                        std::to_string(d.rec.axes()) + " axes)");
+  info("calibration", d.options.cal + " (" + cal.method + ", " + std::to_string(cal.poses) +
+                          " poses, " + std::to_string(cal.samples_used) + " samples)");
   if (cal.sensor_id) info("sensor", *cal.sensor_id);
   info("residual RMS of the fit", fixed(cal.residual_rms * 1e3, 3) + " mg");
   info("largest pose residual here",
-       fixed(worst, 3) + " mg over " + std::to_string(poses.size()) + " poses found");
+       fixed(worst, 3) + " mg over " + std::to_string(d.poses.size()) + " poses found");
   info("made by", std::string("accelcal ") + kVersion);
   html += "</table>\n";
-  for (const std::string& w : warnings) html += "<p class=\"warn\">" + svg::escape(w) + "</p>\n";
+  for (const std::string& w : d.warnings) html += "<p class=\"warn\">" + svg::escape(w) + "</p>\n";
   html += "<h2>Parameters</h2>\n" + parameter_table(cal);
-  html += "<h2>Plots</h2>\n" + body;
-  html += std::string(kRenderCheck) + "</body></html>\n";
+  html += "<h2>Plots</h2>\n" + plots;
+  return html + std::string(kRenderCheck) + "</body></html>\n";
+}
 
-  io::write_file_atomically(o.out, html);
-  std::cerr << "report: " << poses.size() << " poses, " << n << " samples -> "
+int run_report(const ReportOptions& o) {
+  const ReportData d = read_report_inputs(o);
+  const Calibrator calibrate(d.cal);
+  const PoseResiduals r = pose_residuals(d, calibrate);
+  const std::string plots =
+      recording_plot(d) + norm_plot(d, calibrate) + residual_plot(d, r) + poses_plot(d, r);
+  io::write_file_atomically(o.out, report_page(d, r, plots));
+  std::cerr << "report: " << d.poses.size() << " poses, " << d.rec.size() << " samples -> "
             << io::output_display_name(o.out) << "\n";
   return kExitOk;
 }

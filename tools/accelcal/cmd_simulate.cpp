@@ -75,39 +75,24 @@ std::vector<Eigen::Vector3d> nominal_orientations(const SimulateOptions& o, int 
   return out;
 }
 
-int run_simulate(const SimulateOptions& o) {
-  const sim::Preset* preset = sim::find_preset(o.preset);  // validated by --preset
-  if (o.out == "-" && o.truth.empty())
-    throw ToolError(kExitBadInput, "--out - (stdout) needs --truth PATH for the true parameters");
-
-  sim::SensorModel sensor = preset->sensor;
-  const int axes = sensor.axes;
+// The preset's sensor with the options' noise, step, range and drift.
+sim::SensorModel simulated_sensor(const sim::Preset& preset, const SimulateOptions& o) {
+  sim::SensorModel sensor = preset.sensor;
   if (o.noise >= 0.0) sensor.noise_sigma = o.noise;
   sensor.lsb = o.lsb;
   sensor.full_scale = o.full_scale;
   sensor.bias_per_c = Eigen::Vector3d::Constant(o.bias_tc);
   sensor.temp_ref_c = o.motion.temp_start_c;
+  return sensor;
+}
 
-  sim::MotionModel motion = o.motion;
-  motion.placement_error_deg =
-      o.placement_deg >= 0.0 ? o.placement_deg : (o.mode == "fixture" ? 0.05 : 3.0);
-  motion.planar = axes == 2;
-
-  std::mt19937_64 rng(o.seed ^ 0x9e3779b97f4a7c15ULL);
-  std::vector<double> angles;
-  const auto nominal = nominal_orientations(o, axes, rng, angles);
-  std::vector<sim::PoseStep> script;
-  for (const auto& u : nominal) script.push_back({u, o.hold_s});
-
-  sim::HandDevice device(sensor, motion, o.seed);
-  const std::vector<sim::Sample> samples = sim::run_script(device, script);
-
+// The recording's columns: the axes, then temperature, pose and the
+// fixture's known values as asked for.
+io::RecordingLayout simulated_layout(const SimulateOptions& o, int axes, bool temperature) {
   std::vector<io::Column> optional;
-  const bool temperature = motion.temp_per_s != 0.0 || o.bias_tc != 0.0;
   if (temperature) optional.push_back(io::Column::kTempC);
   if (!o.no_pose_column) optional.push_back(io::Column::kPose);
-  const bool fixture = o.mode == "fixture";
-  if (fixture) {
+  if (o.mode == "fixture") {
     if (axes == 1) optional.push_back(io::Column::kAngleDeg);
     if (axes == 2) optional.push_back(io::Column::kPhiDeg);
     if (axes == 3) {
@@ -121,6 +106,68 @@ int run_simulate(const SimulateOptions& o) {
   layout.present[static_cast<std::size_t>(io::Column::kAy)] = axes == 3;
   layout.present[static_cast<std::size_t>(io::Column::kAz)] = axes >= 2;
   for (io::Column c : optional) layout.present[static_cast<std::size_t>(c)] = true;
+  return layout;
+}
+
+// One simulated sample as a recording row; on a fixture with its known value
+// (carried samples carry the value of the pose being approached).
+io::Sample recording_row(const sim::Sample& s, bool fixture, int axes,
+                         const std::vector<double>& angles) {
+  io::Sample row;
+  row.t = s.t;
+  row.ax = s.reading.x();
+  row.ay = s.reading.y();
+  row.az = s.reading.z();
+  row.temp_c = s.temp_c;
+  row.pose = s.pose;
+  if (!fixture) return row;
+  constexpr double kDegPerRad = 180.0 / accelcal::impl::pi<double>();
+  const std::size_t k = static_cast<std::size_t>(s.pose >= 0 ? s.pose : 0);
+  const Eigen::Vector3d& ref = s.nominal;
+  if (axes == 1) row.angle_deg = s.pose >= 0 ? angles[k] : std::acos(ref.x()) * kDegPerRad;
+  if (axes == 2) row.phi_deg = std::atan2(-ref.x(), ref.z()) * kDegPerRad;
+  row.ref_x = ref.x();
+  row.ref_y = ref.y();
+  row.ref_z = ref.z();
+  return row;
+}
+
+// The truth file beside the recording: the sensor and how it was simulated.
+io::CalibrationFile simulated_truth(const SimulateOptions& o, const sim::SensorModel& sensor,
+                                    const sim::MotionModel& motion, std::size_t poses,
+                                    std::size_t samples) {
+  io::CalibrationFile truth = truth_from_sensor(sensor);
+  truth.poses = static_cast<int>(poses);
+  truth.samples_used = static_cast<long long>(samples);
+  truth.extra["simulated"] = {{"preset", o.preset},
+                              {"mode", o.mode},
+                              {"seed", o.seed},
+                              {"noise_sigma", sensor.noise_sigma},
+                              {"rate_hz", motion.rate_hz},
+                              {"placement_error_deg", motion.placement_error_deg},
+                              {"glitch_rate", motion.glitch_rate}};
+  if (o.bias_tc != 0.0) truth.extra["bias_per_c"] = {o.bias_tc, o.bias_tc, o.bias_tc};
+  return truth;
+}
+
+int run_simulate(const SimulateOptions& o) {
+  const sim::Preset* preset = sim::find_preset(o.preset);  // validated by --preset
+  if (o.out == "-" && o.truth.empty())
+    throw ToolError(kExitBadInput, "--out - (stdout) needs --truth PATH for the true parameters");
+  const sim::SensorModel sensor = simulated_sensor(*preset, o);
+  const int axes = sensor.axes;
+  sim::MotionModel motion = o.motion;
+  motion.placement_error_deg =
+      o.placement_deg >= 0.0 ? o.placement_deg : (o.mode == "fixture" ? 0.05 : 3.0);
+  motion.planar = axes == 2;
+
+  std::mt19937_64 rng(o.seed ^ 0x9e3779b97f4a7c15ULL);
+  std::vector<double> angles;
+  const auto nominal = nominal_orientations(o, axes, rng, angles);
+  std::vector<sim::PoseStep> script;
+  for (const auto& u : nominal) script.push_back({u, o.hold_s});
+  sim::HandDevice device(sensor, motion, o.seed);
+  const std::vector<sim::Sample> samples = sim::run_script(device, script);
 
   const std::string truth_path = !o.truth.empty() ? o.truth : truth_path_beside(o.out);
   std::vector<std::string> comments = {
@@ -130,48 +177,16 @@ int run_simulate(const SimulateOptions& o) {
       "pose = -1 marks samples taken while the device was carried between poses",
       io::full_scale_comment({-sensor.clip_limit(), sensor.clip_limit()})};
   if (o.out != "-") comments.push_back("true parameters: " + truth_path);
-
   io::AtomicOutput out(o.out);
-  io::RecordingWriter writer(out, layout, comments);
-  for (const sim::Sample& s : samples) {
-    io::Sample row;
-    row.t = s.t;
-    row.ax = s.reading.x();
-    row.ay = s.reading.y();
-    row.az = s.reading.z();
-    row.temp_c = s.temp_c;
-    row.pose = s.pose;
-    if (fixture) {
-      const std::size_t k = static_cast<std::size_t>(s.pose >= 0 ? s.pose : 0);
-      // Carried samples carry the known value of the pose being approached.
-      const Eigen::Vector3d& ref = s.nominal;
-      if (axes == 1)
-        row.angle_deg =
-            s.pose >= 0 ? angles[k] : std::acos(ref.x()) * 180.0 / accelcal::impl::pi<double>();
-      if (axes == 2)
-        row.phi_deg = std::atan2(-ref.x(), ref.z()) * 180.0 / accelcal::impl::pi<double>();
-      row.ref_x = ref.x();
-      row.ref_y = ref.y();
-      row.ref_z = ref.z();
-    }
-    writer.write(row);
-  }
-
-  io::CalibrationFile truth = truth_from_sensor(sensor);
-  truth.poses = static_cast<int>(nominal.size());
-  truth.samples_used = static_cast<long long>(samples.size());
-  truth.extra["simulated"] = {{"preset", o.preset},
-                              {"mode", o.mode},
-                              {"seed", o.seed},
-                              {"noise_sigma", sensor.noise_sigma},
-                              {"rate_hz", motion.rate_hz},
-                              {"placement_error_deg", motion.placement_error_deg},
-                              {"glitch_rate", motion.glitch_rate}};
-  if (o.bias_tc != 0.0) truth.extra["bias_per_c"] = {o.bias_tc, o.bias_tc, o.bias_tc};
+  const bool temperature = motion.temp_per_s != 0.0 || o.bias_tc != 0.0;
+  io::RecordingWriter writer(out, simulated_layout(o, axes, temperature), comments);
+  for (const sim::Sample& s : samples)
+    writer.write(recording_row(s, o.mode == "fixture", axes, angles));
 
   // The truth first: if it cannot be written, the recording is not left
   // half-promised either (its temporary is dropped when `out` is destroyed).
-  io::write_calibration(truth_path, truth);
+  io::write_calibration(truth_path,
+                        simulated_truth(o, sensor, motion, nominal.size(), samples.size()));
   out.commit();
   std::cerr << "simulate: " << samples.size() << " samples, " << nominal.size() << " poses, "
             << axes << "-axis '" << o.preset << "' (" << o.mode << ") -> "

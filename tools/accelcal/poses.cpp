@@ -112,131 +112,158 @@ Eigen::VectorXd zero_g_reading(const io::Recording& rec) {
   return zero;
 }
 
-}  // namespace
+// Row ranges to segment, with the label each pose found there gets.
+struct Span {
+  std::size_t first, last;
+  int label;
+};
 
-std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::string>& warnings) {
-  // Row ranges to segment, with the label each pose found there gets.
-  struct Span {
-    std::size_t first, last;
-    int label;
-  };
-  std::vector<Span> spans;
+// The fixture's known-value columns of `rec` (none without a fixture).
+std::vector<const std::vector<double>*> known_columns(const io::Recording& rec) {
+  if (rec.axes() == 1 && rec.has(io::Column::kAngleDeg)) return {&rec.angle_deg};
+  if (rec.axes() == 2 && rec.has(io::Column::kPhiDeg)) return {&rec.phi_deg};
+  if (rec.axes() == 3 && rec.has(io::Column::kRefX)) return {&rec.ref_x, &rec.ref_y, &rec.ref_z};
+  return {};
+}
+
+// Runs of one label >= 0 and one known value (a fixture's known value marks
+// pose boundaries just as a label does; a label met again later is a new
+// visit of that pose, so a separate one). No labels nor known values: one
+// span of the whole recording.
+std::vector<Span> pose_spans(const io::Recording& rec) {
   const bool labelled = rec.has(io::Column::kPose);
-  // A fixture's known value marks pose boundaries just as a label does.
-  std::vector<const std::vector<double>*> known_cols;
-  if (rec.axes() == 1 && rec.has(io::Column::kAngleDeg)) known_cols = {&rec.angle_deg};
-  if (rec.axes() == 2 && rec.has(io::Column::kPhiDeg)) known_cols = {&rec.phi_deg};
-  if (rec.axes() == 3 && rec.has(io::Column::kRefX))
-    known_cols = {&rec.ref_x, &rec.ref_y, &rec.ref_z};
+  const std::vector<const std::vector<double>*> known_cols = known_columns(rec);
   auto same_pose = [&](std::size_t a, std::size_t b) {
     if (labelled && rec.pose[a] != rec.pose[b]) return false;
     for (const auto* c : known_cols)
       if ((*c)[a] != (*c)[b]) return false;
     return true;
   };
-  // Runs of one label >= 0 and one known value (a label met again later is
-  // a new visit of that pose, so a separate one).
+  std::vector<Span> spans;
   for (std::size_t i = 0; i < rec.size();) {
     std::size_t j = i;
     while (j + 1 < rec.size() && same_pose(i, j + 1)) ++j;
     if (!labelled || rec.pose[i] >= 0) spans.push_back({i, j, labelled ? rec.pose[i] : -1});
     i = j + 1;
   }
-  const bool one_pose_per_span = labelled || !known_cols.empty();
+  return spans;
+}
 
+// The still poses of one span; with one pose per span (labels or a fixture)
+// its longest still stretch. Empty, with a warning, when there is none.
+std::vector<calibration::RecordedPose> segment_span(const io::Recording& rec, const Span& span,
+                                                    calibration::SegmentationOptions options,
+                                                    bool one_pose_per_span,
+                                                    std::vector<std::string>& warnings) {
+  const bool labelled = rec.has(io::Column::kPose);
+  if (span.last - span.first + 1 < 10) {
+    // Short runs between fixture positions are the fixture moving.
+    if (labelled)
+      warnings.push_back("pose " + std::to_string(span.label) + " " + at(rec, span.first) +
+                         " has fewer than 10 samples; skipped");
+    return {};
+  }
+  const Eigen::Map<const Eigen::VectorXd> t(rec.t.data() + span.first,
+                                            static_cast<Eigen::Index>(span.last - span.first + 1));
+  const auto found =
+      calibration::segment_recording(t, readings(rec, span.first, span.last), options);
+  if (!found.ok()) {
+    warnings.push_back("samples " + at(rec, span.first) + ": " + found.status().message());
+    return {};
+  }
+  std::vector<calibration::RecordedPose> list = *found;
+  if (!one_pose_per_span) return list;
+  if (list.empty()) {
+    warnings.push_back(
+        "the " + std::string(labelled ? "pose " + std::to_string(span.label) : "fixture position") +
+        " " + at(rec, span.first) + " never keeps still; skipped");
+    return {};
+  }
+  const auto longest = std::max_element(list.begin(), list.end(), [](auto& a, auto& b) {
+    return a.last - a.first < b.last - b.first;
+  });
+  return {*longest};
+}
+
+// The mean of the finite temperatures of rows first..last (NaN: none).
+double mean_temperature(const io::Recording& rec, std::size_t first, std::size_t last) {
+  if (!rec.has(io::Column::kTempC)) return std::nan("");
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::size_t row = first; row <= last; ++row) {
+    if (std::isfinite(rec.temp_c[row])) {
+      sum += rec.temp_c[row];
+      ++count;
+    }
+  }
+  return count > 0 ? sum / static_cast<double>(count) : std::nan("");
+}
+
+// A segmented pose in the recording's rows and the tool's axis slots.
+PoseEstimate pose_estimate(const io::Recording& rec, const Span& span,
+                           const calibration::RecordedPose& r, int label) {
+  PoseEstimate p;
+  p.label = label;
+  p.first = span.first + r.first;
+  p.last = span.first + r.last;
+  p.t_begin = r.t_begin;
+  p.t_end = r.t_end;
+  p.samples = r.samples;
+  p.rejected = r.glitches;
+  p.transient_fitted = r.transient_fitted;
+  p.mean = to_slots(rec, r.mean);
+  p.noise = to_slots(rec, r.noise);
+  p.mean_sigma = to_slots(rec, r.mean_sigma);
+  if (rec.axes() == 3 && r.mean_cov.rows() == 3) p.mean_cov = r.mean_cov;
+  const double temp = mean_temperature(rec, p.first, p.last);
+  if (std::isfinite(temp)) p.temp_c = temp;
+  return p;
+}
+
+calibration::SegmentationOptions segmentation_options(const io::Recording& rec) {
+  calibration::SegmentationOptions options;
   // The whole recording's scale, for every span: one labelled pose alone
   // shows neither the recording's spread nor, when quiet, its step.
-  std::optional<calibration::ReadingScale> scale;
-  if (rec.size() > 0) scale = calibration::estimate_reading_scale(readings(rec, 0, rec.size() - 1));
-  const Eigen::VectorXd zero = zero_g_reading(rec);
+  if (rec.size() > 0)
+    options.reading_scale = calibration::estimate_reading_scale(readings(rec, 0, rec.size() - 1));
+  options.zero_reading = zero_g_reading(rec);
+  if (rec.full_scale) {
+    options.clip_low = rec.full_scale->low;
+    options.clip_high = rec.full_scale->high;
+  }
+  return options;
+}
 
+}  // namespace
+
+std::vector<PoseEstimate> find_poses(const io::Recording& rec, std::vector<std::string>& warnings) {
+  const bool labelled = rec.has(io::Column::kPose);
+  const bool fixture =
+      rec.has(io::Column::kAngleDeg) || rec.has(io::Column::kPhiDeg) || rec.has(io::Column::kRefX);
+  const bool one_pose_per_span = labelled || !known_columns(rec).empty();
+  const calibration::SegmentationOptions options = segmentation_options(rec);
   std::vector<PoseEstimate> poses;
   std::size_t saturated_poses = 0;
   // Unlabelled poses are numbered as found, so a pose left out keeps its
   // number in the warnings and the next one does not take it.
   int found_poses = 0;
-  for (const Span& span : spans) {
-    if (span.last - span.first + 1 < 10) {
-      // Short runs between fixture positions are the fixture moving.
-      if (labelled)
-        warnings.push_back("pose " + std::to_string(span.label) + " " + at(rec, span.first) +
-                           " has fewer than 10 samples; skipped");
-      continue;
-    }
-    const Eigen::Map<const Eigen::VectorXd> t(
-        rec.t.data() + span.first, static_cast<Eigen::Index>(span.last - span.first + 1));
-    calibration::SegmentationOptions options;
-    options.reading_scale = scale;
-    options.zero_reading = zero;
-    if (rec.full_scale) {
-      options.clip_low = rec.full_scale->low;
-      options.clip_high = rec.full_scale->high;
-    }
-    const auto found =
-        calibration::segment_recording(t, readings(rec, span.first, span.last), options);
-    if (!found.ok()) {
-      warnings.push_back("samples " + at(rec, span.first) + ": " + found.status().message());
-      continue;
-    }
-    std::vector<calibration::RecordedPose> list = *found;
-    if (one_pose_per_span) {
-      if (list.empty()) {
-        warnings.push_back(
-            "the " +
-            std::string(labelled ? "pose " + std::to_string(span.label) : "fixture position") +
-            " " + at(rec, span.first) + " never keeps still; skipped");
-        continue;
-      }
-      // One label or known value, one pose: its longest still stretch.
-      const auto longest = std::max_element(list.begin(), list.end(), [](auto& a, auto& b) {
-        return a.last - a.first < b.last - b.first;
-      });
-      list = {*longest};
-    }
-    for (const calibration::RecordedPose& r : list) {
-      PoseEstimate p;
-      p.label = labelled ? span.label : found_poses++;
+  for (const Span& span : pose_spans(rec)) {
+    for (const calibration::RecordedPose& r :
+         segment_span(rec, span, options, one_pose_per_span, warnings)) {
+      PoseEstimate p = pose_estimate(rec, span, r, labelled ? span.label : found_poses++);
       if (const std::string pin = pinned_axes(rec, r); !pin.empty()) {
         ++saturated_poses;
-        warnings.push_back("pose " + std::to_string(p.label) + " " + at(rec, span.first + r.first) +
-                           ": " + pin +
+        warnings.push_back("pose " + std::to_string(p.label) + " " + at(rec, p.first) + ": " + pin +
                            ": a pinned reading only bounds the acceleration, so the pose is not "
                            "used (a larger range would measure it)");
         continue;
       }
-
-      p.first = span.first + r.first;
-      p.last = span.first + r.last;
-      p.t_begin = r.t_begin;
-      p.t_end = r.t_end;
-      p.samples = r.samples;
-      p.rejected = r.glitches;
-      p.transient_fitted = r.transient_fitted;
-      p.mean = to_slots(rec, r.mean);
-      p.noise = to_slots(rec, r.noise);
-      p.mean_sigma = to_slots(rec, r.mean_sigma);
-      if (rec.axes() == 3 && r.mean_cov.rows() == 3) p.mean_cov = r.mean_cov;
-      if (rec.has(io::Column::kTempC)) {
-        double sum = 0.0;
-        std::size_t count = 0;
-        for (std::size_t row = p.first; row <= p.last; ++row) {
-          if (std::isfinite(rec.temp_c[row])) {
-            sum += rec.temp_c[row];
-            ++count;
-          }
-        }
-        if (count > 0) p.temp_c = sum / static_cast<double>(count);
+      if (fixture && !known_value(rec, p, p.known)) {
+        warnings.push_back("pose " + std::to_string(p.label) + " " + at(rec, p.first) +
+                           ": the fixture's known value changes inside the pose; skipped");
+        continue;
       }
-      const bool fixture = rec.has(io::Column::kAngleDeg) || rec.has(io::Column::kPhiDeg) ||
-                           rec.has(io::Column::kRefX);
-      if (fixture) {
-        if (!known_value(rec, p, p.known)) {
-          warnings.push_back("pose " + std::to_string(p.label) + " " + at(rec, p.first) +
-                             ": the fixture's known value changes inside the pose; skipped");
-          continue;
-        }
-        p.has_known = true;
-      }
+      p.has_known = fixture;
       poses.push_back(p);
     }
   }

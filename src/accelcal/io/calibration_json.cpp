@@ -279,13 +279,36 @@ std::optional<BiasDrift> bias_drift(const CalibrationFile& cal) {
   return d;
 }
 
-CalibrationFile parse_calibration(const std::string& text, const std::string& name) {
-  Json j;
+namespace {
+
+// "invalid JSON at column C: what" with the line and column (1-based) of
+// the byte offset nlohmann reports.
+[[noreturn]] void throw_parse_error(const nlohmann::json::parse_error& e, const std::string& text,
+                                    const std::string& name) {
+  long long line = 1;
+  long long column = 1;
+  const std::size_t stop = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
+  for (std::size_t i = 0; i < stop; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  std::string detail = e.what();
+  const std::size_t at = detail.find("column ");
+  const std::size_t colon = at == std::string::npos ? at : detail.find(": ", at);
+  if (colon != std::string::npos) detail = detail.substr(colon + 2);
+  throw InputError(name, line, "invalid JSON at column " + std::to_string(column) + ": " + detail);
+}
+
+Json parse_json(const std::string& text, const std::string& name) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
     throw InputError(name, 1, "empty file: expected a calibration JSON object");
   }
   try {
-    j = Json::parse(text, [](int depth, Json::parse_event_t, Json&) {
+    return Json::parse(text, [](int depth, Json::parse_event_t, Json&) {
       if (depth > kMaxJsonDepth) throw TooDeep{};
       return true;
     });
@@ -299,86 +322,82 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& na
     if (close != std::string::npos) detail = detail.substr(close + 2);
     throw InputError(name, "invalid JSON: " + detail + " (not a finite number)");
   } catch (const nlohmann::json::parse_error& e) {
-    // Line and column from the byte offset nlohmann reports (1-based).
-    long long line = 1;
-    long long column = 1;
-    const std::size_t stop = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
-    for (std::size_t i = 0; i < stop; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
-      }
-    }
-    std::string detail = e.what();
-    const std::size_t at = detail.find("column ");
-    const std::size_t colon = at == std::string::npos ? at : detail.find(": ", at);
-    if (colon != std::string::npos) detail = detail.substr(colon + 2);
-    throw InputError(name, line,
-                     "invalid JSON at column " + std::to_string(column) + ": " + detail);
+    throw_parse_error(e, text, name);
   }
+}
 
+// format, version, axes, method, residual, counts and the optional keys.
+void parse_header(const Json& j, CalibrationFile& cal) {
+  if (!j.is_object()) throw Refusal{"the top level must be a JSON object, not " + type_of(j)};
+  const Json& format = require(j, "format");
+  if (!format.is_string() || format.get<std::string>() != kCalibrationFormat) {
+    throw Refusal{"'format' is " + format.dump() + ", not \"" + kCalibrationFormat +
+                  "\": this is not an accelcal calibration file"};
+  }
+  const long long version = get_integer(j, "version");
+  if (version > kCalibrationVersion) {
+    throw Refusal{"'version' is " + std::to_string(version) + ", newer than this accelcal reads (" +
+                  std::to_string(kCalibrationVersion) + "): use a newer accelcal"};
+  }
+  if (version < 1) throw Refusal{"'version' is " + std::to_string(version) + ": it must be >= 1"};
+  const long long axes = get_integer(j, "axes");
+  if (axes < 1 || axes > 3) {
+    throw Refusal{"'axes' is " + std::to_string(axes) + ": it must be 1, 2 or 3"};
+  }
+  cal.axes = static_cast<int>(axes);
+  cal.method = get_string(j, "method");
+  cal.residual_rms = get_number(j, "residual_rms");
+  const long long poses = get_integer(j, "poses");
+  if (poses < 0 || poses > std::numeric_limits<int>::max()) {
+    throw Refusal{"'poses' is " + std::to_string(poses) + ": it must be a count >= 0"};
+  }
+  cal.poses = static_cast<int>(poses);
+  cal.samples_used = get_integer(j, "samples_used");
+  if (j.contains("sensor_id")) cal.sensor_id = get_string(j, "sensor_id");
+  if (j.contains("unit")) cal.unit = get_string(j, "unit");
+  if (j.contains("gravity")) cal.gravity = get_number(j, "gravity");
+}
+
+// The model's parameters and their σ, for cal.axes.
+void parse_parameters(const Json& j, CalibrationFile& cal) {
+  if (cal.axes == 1) {
+    Calibration1& c = cal.one;
+    c.a = get_number(j, "a");
+    c.b = get_number(j, "b");
+    c.a_sigma = get_number(j, "a_sigma");
+    c.b_sigma = get_number(j, "b_sigma");
+  } else if (cal.axes == 2) {
+    Calibration2& c = cal.two;
+    c.a_x = get_number(j, "a_x");
+    c.b_x = get_number(j, "b_x");
+    c.alpha_deg = get_number(j, "alpha_deg");
+    c.a_z = get_number(j, "a_z");
+    c.b_z = get_number(j, "b_z");
+    c.beta_deg = get_number(j, "beta_deg");
+    c.a_x_sigma = get_number(j, "a_x_sigma");
+    c.b_x_sigma = get_number(j, "b_x_sigma");
+    c.alpha_deg_sigma = get_number(j, "alpha_deg_sigma");
+    c.a_z_sigma = get_number(j, "a_z_sigma");
+    c.b_z_sigma = get_number(j, "b_z_sigma");
+    c.beta_deg_sigma = get_number(j, "beta_deg_sigma");
+  } else {
+    Calibration3& c = cal.three;
+    c.bias = get_vector3(j, "bias");
+    c.bias_sigma = get_vector3(j, "bias_sigma");
+    c.scale = get_vector3(j, "scale");
+    c.scale_sigma = get_vector3(j, "scale_sigma");
+    c.correction = get_matrix3(j, "correction");
+  }
+}
+
+}  // namespace
+
+CalibrationFile parse_calibration(const std::string& text, const std::string& name) {
+  const Json j = parse_json(text, name);
   CalibrationFile cal;
   try {
-    if (!j.is_object()) throw Refusal{"the top level must be a JSON object, not " + type_of(j)};
-    const Json& format = require(j, "format");
-    if (!format.is_string() || format.get<std::string>() != kCalibrationFormat) {
-      throw Refusal{"'format' is " + format.dump() + ", not \"" + kCalibrationFormat +
-                    "\": this is not an accelcal calibration file"};
-    }
-    const long long version = get_integer(j, "version");
-    if (version > kCalibrationVersion) {
-      throw Refusal{"'version' is " + std::to_string(version) +
-                    ", newer than this accelcal reads (" + std::to_string(kCalibrationVersion) +
-                    "): use a newer accelcal"};
-    }
-    if (version < 1) throw Refusal{"'version' is " + std::to_string(version) + ": it must be >= 1"};
-    const long long axes = get_integer(j, "axes");
-    if (axes < 1 || axes > 3) {
-      throw Refusal{"'axes' is " + std::to_string(axes) + ": it must be 1, 2 or 3"};
-    }
-    cal.axes = static_cast<int>(axes);
-    cal.method = get_string(j, "method");
-    cal.residual_rms = get_number(j, "residual_rms");
-    const long long poses = get_integer(j, "poses");
-    if (poses < 0 || poses > std::numeric_limits<int>::max()) {
-      throw Refusal{"'poses' is " + std::to_string(poses) + ": it must be a count >= 0"};
-    }
-    cal.poses = static_cast<int>(poses);
-    cal.samples_used = get_integer(j, "samples_used");
-    if (j.contains("sensor_id")) cal.sensor_id = get_string(j, "sensor_id");
-    if (j.contains("unit")) cal.unit = get_string(j, "unit");
-    if (j.contains("gravity")) cal.gravity = get_number(j, "gravity");
-
-    if (cal.axes == 1) {
-      Calibration1& c = cal.one;
-      c.a = get_number(j, "a");
-      c.b = get_number(j, "b");
-      c.a_sigma = get_number(j, "a_sigma");
-      c.b_sigma = get_number(j, "b_sigma");
-    } else if (cal.axes == 2) {
-      Calibration2& c = cal.two;
-      c.a_x = get_number(j, "a_x");
-      c.b_x = get_number(j, "b_x");
-      c.alpha_deg = get_number(j, "alpha_deg");
-      c.a_z = get_number(j, "a_z");
-      c.b_z = get_number(j, "b_z");
-      c.beta_deg = get_number(j, "beta_deg");
-      c.a_x_sigma = get_number(j, "a_x_sigma");
-      c.b_x_sigma = get_number(j, "b_x_sigma");
-      c.alpha_deg_sigma = get_number(j, "alpha_deg_sigma");
-      c.a_z_sigma = get_number(j, "a_z_sigma");
-      c.b_z_sigma = get_number(j, "b_z_sigma");
-      c.beta_deg_sigma = get_number(j, "beta_deg_sigma");
-    } else {
-      Calibration3& c = cal.three;
-      c.bias = get_vector3(j, "bias");
-      c.bias_sigma = get_vector3(j, "bias_sigma");
-      c.scale = get_vector3(j, "scale");
-      c.scale_sigma = get_vector3(j, "scale_sigma");
-      c.correction = get_matrix3(j, "correction");
-    }
+    parse_header(j, cal);
+    parse_parameters(j, cal);
     if (std::string p = calibration_problem(cal); !p.empty()) throw Refusal{p};
     if (j.contains("temperature")) {
       BiasDrift d;
