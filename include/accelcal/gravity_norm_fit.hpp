@@ -1,36 +1,9 @@
 // SPDX-License-Identifier: MIT
 // accelcal: the fixture-free ("gravity-norm") 3-axis calibration on a
-// microcontroller: fixed memory, no heap, no exceptions, generic in the
-// scalar (float on a Cortex-M4F, double on a host).
-//
-// The poses (mean readings of still intervals, e.g. from StaticDetector) are
-// unknown orientations; the only constraint is that the calibrated reading
-// has the gravity magnitude g:
-//
-//   ‖C·(r_i − b)‖ = g,   C upper triangular with a positive diagonal,
-//
-// 9 parameters (b, the six entries of C); the convention fixes the rotation
-// of the calibrated frame exactly as the host calibrator
-// (accelcal::calibration::calibrate_gravity_norm) does, so both give the same
-// C and b on the same poses.
-//
-// Method: readings are divided by g (all parameters O(1)); a linear sphere
-// fit ‖r‖² = 2 b·r + k (4 unknowns, normal equations) gives the start
-// b, C = I/R; then Levenberg–Marquardt on the residuals
-// (‖C(r_i − b)‖ − 1)/σ_i with the analytic Jacobian, the 9×9 damped normal
-// equations solved by a hand-written fixed-size Cholesky. (Eigen's
-// decompositions are not used: even at fixed size their blocked paths
-// reference aligned_malloc, and a firmware image must not reference malloc.) σ_i is the pose's
-// radial noise, ‖diag(σ_r,i)·Cᵀn_i‖ (n_i the calibrated direction), recomputed at the previous
-// solution and the fit repeated (`weight_rounds`), as the host does; poses without σ (all zero)
-// weigh alike.
-//
-// Not done here (the host calibrator's extras): outlier rejection and
-// robust losses, covariance, temperature terms, pose guidance. Give the
-// solver clean poses (StaticDetector's) or use the host tool.
-//
-// Memory: the caller's pose array plus about 200 scalars of stack; the
-// work per iteration is O(poses).
+// microcontroller, ‖C·(r_i − b)‖ = g with the host calibrator's frame
+// convention: fixed memory (the caller's poses and about 200 scalars of
+// stack), no heap, no exceptions, generic in the scalar. Method and limits:
+// docs/firmware.md, "Calibration on the device".
 #pragma once
 
 #include <Eigen/Core>

@@ -1,45 +1,8 @@
 // SPDX-License-Identifier: MIT
 // accelcal::calibration: the 2-axis calibration when the table angles are
-// unknown (a 2-axis sensor turned by hand in a vertical plane).
-//
-// The model is the study's Case 2 (include/accelcal/axis2.hpp):
-//
-//   X = −a_x·sin(φ + α) + b_x,   Z = a_z·cos(φ + β) + b_z.
-//
-// With φ unknown per pose the readings lie on an ellipse, and an ellipse has
-// five parameters (centre 2, semi-axes 2, tilt 1). They determine a_x, b_x,
-// a_z, b_z and the relative misalignment δ = β − α. Left undetermined:
-//
-//  - α alone, i.e. the absolute origin of φ. Replacing (φ_i, α, β) by
-//    (φ_i − c, α + c, β + c) changes no reading, so only β − α is seen. The
-//    convention is α = 0: φ is measured from the sensor's own x axis, the
-//    reported beta is β − α, and the reported φ_i are the true table angles
-//    plus the true α.
-//  - the sense of rotation. (φ_i, β) and (π − φ_i, π − β) give the same
-//    readings (a mirror-image turn), so β and π − β cannot be told apart.
-//    The convention is |beta| < 90° (the z axis not reversed relative to x;
-//    the two axes of a 2-axis part are a few degrees from orthogonal).
-//
-// Method: an algebraic conic fit (weighted linear least squares on the
-// general conic) gives the start, φ_i the pose's nearest point on it; when
-// that start leaves a pose far off, a least-trimmed start from exact conics
-// through random 5-pose subsets (fixed seed) is tried too. Ceres then refines
-// the 5 parameters and one φ_i per pose by orthogonal distance (errors in
-// variables: each pose contributes ((X(φ_i) − x_i)/σx_i, (Z(φ_i) − z_i)/σz_i)),
-// Huber then Cauchy loss; poses whose leverage-corrected residual exceeds
-// `outlier_k` times the robust scatter are dropped and the rest re-solved
-// (Huber loss). The covariance of the 5 comes from ceres::Covariance (dense
-// SVD) with the φ_i as nuisance parameters, so it is their marginal.
-//
-// Refused rather than returned wrong (each was seen to give errors of 10σ or
-// more with a small-looking σ): poses spanning less than 90° of the circle,
-// fewer than 5 distinct places on it (poses within 15° count once: four
-// clusters leave the ellipse free along the conics through four points),
-// a geometry whose σ would be more than 300× the pose noise / √poses, and
-// poses too noisy for their arc (σ above 4 % of the sensitivity, or 0.04 rad
-// for beta, where the fit stops being near linear). The spread and places
-// are judged on the fitted ellipse and on a circle through the poses, which a
-// short arc cannot bend into a wrong small ellipse.
+// unknown (a 2-axis sensor turned by hand in a vertical plane): the readings'
+// ellipse, its conventions (alpha = 0, |beta| < 90°), the method and what it
+// refuses are in docs/calibration.md, "2-axis without table angles".
 #pragma once
 
 #include <Eigen/Core>
