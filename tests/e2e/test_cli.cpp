@@ -80,9 +80,26 @@ TEST_F(Cli, BadOptionValuesAreNamedBeforeAnythingIsRead) {
     EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find("missing.csv"), std::string::npos) << "read before the check: " << r.err;
   }
-  const Outcome r = run("simulate --out a.csv --mode loose");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--mode: must be fixture or free, not 'loose'"), std::string::npos) << r.err;
+  const struct {
+    const char* command;
+    const char* message;
+  } others[] = {
+      {"simulate --out a.csv --mode loose", "--mode: must be fixture or free, not 'loose'"},
+      {"guide --device sim --out g.json --max-poses 9",
+       "--max-poses: must be 12 to 200 (12: 3 more than the 9 parameters"},
+      {"guide --device sim --out g.json --target-bias-mg=-1",
+       "--target-bias-mg: must be a positive number, not '-1'"},
+      {"capture --device sim --out c.csv --seconds 1e9",
+       "--seconds: must be positive (at most a week), not '1e9'"},
+  };
+  for (const auto& c : others) {
+    SCOPED_TRACE(c.command);
+    const Outcome r = run(c.command);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(path("g.json")));
+  EXPECT_FALSE(fs::exists(path("c.csv")));
   for (const char* ok : {"--temperature off", "--gravity 9.80665", "--fixture-error-deg 0.5",
                          "--method gravity-norm", "--full-scale none"}) {
     SCOPED_TRACE(ok);

@@ -26,6 +26,7 @@
 #include "progress.hpp"
 #include "sampler.hpp"
 #include "truth.hpp"
+#include "validators.hpp"
 
 namespace accelcal::tool {
 namespace {
@@ -46,8 +47,6 @@ class CaptureStop : public ToolError {
 };
 
 int run_capture(const CaptureOptions& o) {
-  if (!(o.seconds > 0.0) || !std::isfinite(o.seconds) || o.seconds > 7.0 * 24 * 3600)
-    throw ToolError(kExitBadInput, "--seconds must be positive (at most a week)");
   DeviceSpec spec;
   std::unique_ptr<Device> device = open_device(o.dev, o.rate, true, &spec);
   SimDevice* const sim = device->simulated();
@@ -137,7 +136,9 @@ Subcommand register_capture(CLI::App& parent) {
   add_device_options(app, o->dev);
   app->add_option("--rate", o->rate, "samples per second (the chip takes its nearest rate)")
       ->required();
-  app->add_option("--seconds", o->seconds, "how long to record")->required();
+  app->add_option("--seconds", o->seconds, "how long to record")
+      ->check(positive_at_most(7.0 * 24 * 3600, "positive (at most a week)"))
+      ->required();
   app->add_option("--out", o->out, "recording CSV to write ('-' for stdout)")->required();
   app->add_flag("--raw", o->raw, "write the chip's counts instead of g");
   app->add_option("--truth", o->truth, "sim: write the simulated sensor's true parameters here");

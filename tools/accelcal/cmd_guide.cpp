@@ -27,6 +27,7 @@
 #include "progress.hpp"
 #include "sampler.hpp"
 #include "text.hpp"
+#include "validators.hpp"
 
 namespace accelcal::tool {
 namespace {
@@ -139,12 +140,6 @@ class GuideRun {
 };
 
 DeviceOptions guide_device(const GuideOptions& o) {
-  if (!(o.target_bias_mg > 0.0) || !(o.target_scale > 0.0))
-    throw ToolError(kExitBadInput, "--target-bias-mg and --target-scale must be positive");
-  if (o.max_poses < 12 || o.max_poses > 200)
-    throw ToolError(kExitBadInput,
-                    "--max-poses must be 12 to 200 (12: 3 more than the 9 "
-                    "parameters, so a pose that moved stands out)");
   DeviceOptions dev = o.dev;
   // The virtual hand: a few degrees off where asked, the settling swing of
   // the study's Model 2 after each placement, an occasional bad bus read.
@@ -365,11 +360,16 @@ Subcommand register_guide(CLI::App& parent) {
   app->add_option("--out", o->out, "calibration JSON to write")->required();
   app->add_flag("--yes", o->yes, "do not wait for Enter before the first pose");
   app->add_option("--target-bias-mg", o->target_bias_mg, "stop when every bias sigma is this small")
+      ->check(positive_number())
       ->capture_default_str();
   app->add_option("--target-scale", o->target_scale,
                   "and every scale sigma this small (relative: 0.001 = 0.1 %)")
+      ->check(positive_number())
       ->capture_default_str();
   app->add_option("--max-poses", o->max_poses, "stop after this many poses in any case")
+      ->check(integer_in(12, 200,
+                         "12 to 200 (12: 3 more than the 9 parameters, so a pose that moved "
+                         "stands out)"))
       ->capture_default_str();
   app->add_option("--rate", o->rate, "samples per second")->capture_default_str();
   app->add_option("--record", o->record, "also write the raw recording here");

@@ -43,6 +43,29 @@ CLI::Validator positive_number() {
       "POSITIVE");
 }
 
+CLI::Validator positive_at_most(double max, std::string what) {
+  return CLI::Validator(
+      [max, what](std::string& text) -> std::string {
+        const std::optional<double> v = parse_number(text);
+        return v && *v > 0.0 && *v <= max ? std::string()
+                                          : "must be " + what + ", not '" + text + "'";
+      },
+      "POSITIVE");
+}
+
+CLI::Validator integer_in(long long lo, long long hi, std::string what) {
+  return CLI::Validator(
+      [lo, hi, what](std::string& text) -> std::string {
+        long long v = 0;
+        const char* e = text.data() + text.size();
+        const auto r = std::from_chars(text.data(), e, v);
+        return r.ec == std::errc() && r.ptr == e && v >= lo && v <= hi
+                   ? std::string()
+                   : "must be " + what + ", not '" + text + "'";
+      },
+      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
 CLI::Validator word_or_non_negative(std::string word) {
   return CLI::Validator(
       [word](std::string& text) -> std::string {

@@ -29,6 +29,12 @@ CLI::Validator positive_number();
 /// `word` or a finite number at or above 0: "must be auto or a number >= 0".
 CLI::Validator word_or_non_negative(std::string word);
 
+/// A finite number above 0 and at most `max`: "must be <what>, not 'x'".
+CLI::Validator positive_at_most(double max, std::string what);
+
+/// An integer from `lo` to `hi`: "must be <what>, not 'x'".
+CLI::Validator integer_in(long long lo, long long hi, std::string what);
+
 /// --full-scale: "G" (±G), "LOW:HIGH" with LOW < HIGH, or "none".
 CLI::Validator full_scale_text();
 
