@@ -44,8 +44,12 @@ enum class Kind { kBias, kScale, kAngle, kTemp };
 
 // --- The three models ----------------------------------------------------------
 
+// Each model: kChannels readings per pose, kParams parameters, and
+// kOrientationDims orientation errors per pose (the fixture's, when a prior
+// allows one).
+
 struct Model1 {
-  static constexpr int kD = 1, kP = 2, kK = 1;
+  static constexpr int kChannels = 1, kParams = 2, kOrientationDims = 1;
   template <typename T>
   static void predict(const T* p, const T* nu, const double* known, T* out) {
     out[0] = axis1_reading(Axis1Params<T>{p[0], p[1]}, T(known[0]) + nu[0]);
@@ -83,7 +87,7 @@ struct Model1 {
 };
 
 struct Model2 {
-  static constexpr int kD = 2, kP = 6, kK = 1;
+  static constexpr int kChannels = 2, kParams = 6, kOrientationDims = 1;
   template <typename T>
   static void predict(const T* p, const T* nu, const double* known, T* out) {
     const Axis2Params<T> params{p[0], p[1], p[2], p[3], p[4], p[5]};
@@ -129,7 +133,7 @@ struct Model2 {
 };
 
 struct Model3 {
-  static constexpr int kD = 3, kP = 12, kK = 3;
+  static constexpr int kChannels = 3, kParams = 12, kOrientationDims = 3;
   // p: M row-major (9), then b (3); nu: the pose's rotation vector.
   template <typename T>
   static void predict(const T* p, const T* nu, const double* known, T* out) {
@@ -171,7 +175,7 @@ struct Model3 {
     return true;
   }
   static void fallback(double* p) {
-    std::fill(p, p + kP, 0.0);
+    std::fill(p, p + kParams, 0.0);
     p[0] = p[4] = p[8] = 1.0;
   }
   static std::vector<std::pair<PoseData, std::string>> candidates() {
@@ -196,9 +200,9 @@ struct PoseCost {
   explicit PoseCost(const PoseData& d) : d_(d) {}
   template <typename T>
   bool operator()(const T* p, const T* k, const T* nu, T* res) const {
-    T pred[Model::kD];
+    T pred[Model::kChannels];
     Model::predict(p, nu, d_.known.data(), pred);
-    for (std::size_t c = 0; c < static_cast<std::size_t>(Model::kD); ++c) {
+    for (std::size_t c = 0; c < static_cast<std::size_t>(Model::kChannels); ++c) {
       res[c] = (pred[c] + k[c] * T(d_.dt) - T(d_.obs[c])) / T(d_.sigma[c]);
     }
     return true;
@@ -223,9 +227,9 @@ struct State {
   State() = default;
   State(const State&) = delete;
   State& operator=(const State&) = delete;
-  std::array<double, Model::kP> p{};
-  std::array<double, Model::kD> k{};
-  std::vector<std::array<double, Model::kK>> nu;  // per input pose
+  std::array<double, Model::kParams> p{};
+  std::array<double, Model::kChannels> k{};
+  std::vector<std::array<double, Model::kOrientationDims>> nu;  // per input pose
   std::unique_ptr<ceres::LossFunction> loss;
   std::unique_ptr<ceres::Problem> problem;
   bool converged = false;
@@ -247,8 +251,9 @@ struct Settings {
 };
 
 template <class Model>
-std::array<double, Model::kD> residual(const State<Model>& s, const PoseData& d, std::size_t i) {
-  std::array<double, Model::kD> r{};
+std::array<double, Model::kChannels> residual(const State<Model>& s, const PoseData& d,
+                                              std::size_t i) {
+  std::array<double, Model::kChannels> r{};
   PoseCost<Model> cost(d);
   cost(s.p.data(), s.k.data(), s.nu[i].data(), r.data());
   return r;
@@ -269,13 +274,15 @@ std::unique_ptr<State<Model>> solve(const State<Model>& from, const std::vector<
   s->problem = std::make_unique<ceres::Problem>(po);
   for (std::size_t i : used) {
     s->problem->AddResidualBlock(
-        new ceres::AutoDiffCostFunction<PoseCost<Model>, Model::kD, Model::kP, Model::kD,
-                                        Model::kK>(new PoseCost<Model>(d[i])),
+        new ceres::AutoDiffCostFunction<PoseCost<Model>, Model::kChannels, Model::kParams,
+                                        Model::kChannels, Model::kOrientationDims>(
+            new PoseCost<Model>(d[i])),
         s->loss.get(), s->p.data(), s->k.data(), s->nu[i].data());
     if (set.prior_sigma > 0.0) {
       s->problem->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<PriorCost<Model::kK>, Model::kK, Model::kK>(
-              new PriorCost<Model::kK>(set.prior_sigma)),
+          new ceres::AutoDiffCostFunction<PriorCost<Model::kOrientationDims>,
+                                          Model::kOrientationDims, Model::kOrientationDims>(
+              new PriorCost<Model::kOrientationDims>(set.prior_sigma)),
           nullptr, s->nu[i].data());
     } else {
       s->problem->SetParameterBlockConstant(s->nu[i].data());
@@ -293,24 +300,24 @@ std::unique_ptr<State<Model>> solve(const State<Model>& from, const std::vector<
 // σ-normalised Jacobian rows of one pose with respect to (p, k), δ = 0.
 template <class Model>
 Eigen::MatrixXd jacobian(const double* p, const PoseData& d, bool with_temperature) {
-  constexpr int kN = Model::kP + Model::kD;
+  constexpr int kN = Model::kParams + Model::kChannels;
   using J = ceres::Jet<double, kN>;
-  J pj[Model::kP], kj[Model::kD], nj[Model::kK], out[Model::kD];
-  for (int j = 0; j < Model::kP; ++j) pj[j] = J(p[j], j);
-  for (int c = 0; c < Model::kD; ++c) kj[c] = J(0.0, Model::kP + c);
-  for (int c = 0; c < Model::kK; ++c) nj[c] = J(0.0);
+  J pj[Model::kParams], kj[Model::kChannels], nj[Model::kOrientationDims], out[Model::kChannels];
+  for (int j = 0; j < Model::kParams; ++j) pj[j] = J(p[j], j);
+  for (int c = 0; c < Model::kChannels; ++c) kj[c] = J(0.0, Model::kParams + c);
+  for (int c = 0; c < Model::kOrientationDims; ++c) nj[c] = J(0.0);
   PoseCost<Model> cost(d);
   cost(pj, kj, nj, out);
-  const int cols = with_temperature ? kN : Model::kP;
-  Eigen::MatrixXd m(Model::kD, cols);
-  for (int c = 0; c < Model::kD; ++c) m.row(c) = out[c].v.head(cols).transpose();
+  const int cols = with_temperature ? kN : Model::kParams;
+  Eigen::MatrixXd m(Model::kChannels, cols);
+  for (int c = 0; c < Model::kChannels; ++c) m.row(c) = out[c].v.head(cols).transpose();
   return m;
 }
 
 template <class Model>
 Eigen::MatrixXd information(const double* p, const std::vector<PoseData>& d,
                             const std::vector<std::size_t>& used, bool with_temperature) {
-  const int n = Model::kP + (with_temperature ? Model::kD : 0);
+  const int n = Model::kParams + (with_temperature ? Model::kChannels : 0);
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
   for (std::size_t i : used) {
     const Eigen::MatrixXd j = jacobian<Model>(p, d[i], with_temperature);
@@ -325,57 +332,64 @@ std::vector<std::string> parameter_names(bool with_temperature) {
   if (with_temperature) {
     static const char* const kX[3] = {"k_x", "k_y", "k_z"};
     static const char* const kXZ[2] = {"k_x", "k_z"};
-    for (int c = 0; c < Model::kD; ++c) {
-      names.push_back(Model::kD == 1 ? "k" : (Model::kD == 2 ? kXZ[c] : kX[c]));
+    for (int c = 0; c < Model::kChannels; ++c) {
+      names.push_back(Model::kChannels == 1 ? "k" : (Model::kChannels == 2 ? kXZ[c] : kX[c]));
     }
   }
   return names;
 }
 
-// Diagnostics at p for the poses `used`; true when every parameter is
-// determined. Dilution is computed with unit pose noise (the geometry alone).
+// The median σ of the used poses' channels: the noise a further pose would have.
 template <class Model>
-bool diagnose(const double* p, const std::vector<PoseData>& d, const std::vector<std::size_t>& used,
-              const Settings& set, bool with_plan, KnownOrientationDiagnostics* diag) {
-  const bool temp = set.fit_temperature;
-  std::vector<PoseData> unit(d.size());
-  double typical_sigma = 0.0;
-  {
-    std::vector<double> s;
-    for (std::size_t i : used) {
-      for (int c = 0; c < Model::kD; ++c) s.push_back(d[i].sigma[static_cast<std::size_t>(c)]);
-    }
-    if (!s.empty()) {
-      std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(s.size() / 2), s.end());
-      typical_sigma = s[s.size() / 2];
-    }
+double median_sigma(const std::vector<PoseData>& d, const std::vector<std::size_t>& used) {
+  std::vector<double> s;
+  for (std::size_t i : used) {
+    for (int c = 0; c < Model::kChannels; ++c) s.push_back(d[i].sigma[static_cast<std::size_t>(c)]);
   }
+  if (s.empty()) return 0.0;
+  std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(s.size() / 2), s.end());
+  return s[s.size() / 2];
+}
+
+// The poses at unit noise: their geometry alone.
+std::vector<PoseData> with_unit_sigma(const std::vector<PoseData>& d) {
+  std::vector<PoseData> unit(d.size());
   for (std::size_t i = 0; i < d.size(); ++i) {
     unit[i] = d[i];
     unit[i].sigma = {1.0, 1.0, 1.0};
   }
-  const Eigen::MatrixXd info = information<Model>(p, unit, used, temp);
+  return unit;
+}
+
+// Each parameter's σ per unit pose noise (from the information `info` at p),
+// × √poses, relative to the parameter's reference.
+template <class Model>
+Eigen::VectorXd dilution_of(const double* p, const Eigen::MatrixXd& info, std::size_t poses_used) {
   const auto n = info.rows();
-  diag->names = parameter_names<Model>(temp);
-  const Eigen::VectorXd sig =
-      predicted_sigma(info, Eigen::MatrixXd::Identity(n, n));  // per unit noise
-  diag->dilution.resize(n);
-  const double poses = std::max<double>(1.0, static_cast<double>(used.size()));
+  const Eigen::VectorXd sig = predicted_sigma(info, Eigen::MatrixXd::Identity(n, n));
+  Eigen::VectorXd dilution(n);
+  const double poses = std::max<double>(1.0, static_cast<double>(poses_used));
   for (Eigen::Index j = 0; j < n; ++j) {
     const int jj = static_cast<int>(j);
-    const double ref = jj < Model::kP ? Model::reference(jj, p) : 1.0;
-    diag->dilution[j] = sig[j] * std::sqrt(poses) / std::max(ref, 1e-300);
+    const double ref = jj < Model::kParams ? Model::reference(jj, p) : 1.0;
+    dilution[j] = sig[j] * std::sqrt(poses) / std::max(ref, 1e-300);
   }
-  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  return dilution;
+}
+
+// Names in diag->worst_determined the parameters diluted beyond max_dilution,
+// worst first, or the three worst when none is; true when none is.
+bool name_worst_determined(double max_dilution, KnownOrientationDiagnostics* diag) {
+  const Eigen::VectorXd& dilution = diag->dilution;
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(dilution.size()));
   std::iota(order.begin(), order.end(), Eigen::Index{0});
-  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
-    return diag->dilution[a] > diag->dilution[b];
-  });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](Eigen::Index a, Eigen::Index b) { return dilution[a] > dilution[b]; });
   diag->worst_determined.clear();
   // The parameters carrying the weak direction, not every one it leaks into.
-  const double cut = std::max(set.max_dilution, 0.01 * diag->dilution.maxCoeff());
+  const double cut = std::max(max_dilution, 0.01 * dilution.maxCoeff());
   for (Eigen::Index j : order) {
-    if (diag->dilution[j] > cut) diag->worst_determined.push_back(diag->names[std::size_t(j)]);
+    if (dilution[j] > cut) diag->worst_determined.push_back(diag->names[std::size_t(j)]);
   }
   const bool determined = diag->worst_determined.empty();
   if (determined) {
@@ -383,43 +397,72 @@ bool diagnose(const double* p, const std::vector<PoseData>& d, const std::vector
       diag->worst_determined.push_back(diag->names[static_cast<std::size_t>(order[k])]);
     }
   }
+  return determined;
+}
 
-  // Guidance: candidate poses at the poses' typical noise.
+// The σ each of the n parameters should reach at p (none for a temperature
+// coefficient).
+template <class Model>
+Eigen::VectorXd target_sigmas(const double* p, Eigen::Index n, const UncertaintyTarget& target) {
+  Eigen::VectorXd sigmas(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const int jj = static_cast<int>(j);
+    const Kind kind = jj < Model::kParams ? Model::kind(jj) : Kind::kTemp;
+    const double ref = jj < Model::kParams ? Model::reference(jj, p) : 1.0;
+    switch (kind) {
+      case Kind::kBias: sigmas[j] = target.bias_g; break;
+      case Kind::kScale: sigmas[j] = target.scale * ref; break;
+      case Kind::kAngle: sigmas[j] = target.angle_rad * ref; break;
+      case Kind::kTemp: sigmas[j] = std::numeric_limits<double>::infinity(); break;
+    }
+  }
+  return sigmas;
+}
+
+// Guidance from the information `info` (unit noise) at p, for candidate poses
+// at the poses' typical noise: the next orientations and, with a plan, the
+// poses left to the target.
+template <class Model>
+void suggest(const double* p, const Eigen::MatrixXd& info, double typical_sigma,
+             const Settings& set, bool with_plan, KnownOrientationDiagnostics* diag) {
+  const auto n = info.rows();
   const double s0 = typical_sigma > 0.0 ? typical_sigma : 1.0;
   const auto cands = Model::candidates();
   std::vector<Eigen::MatrixXd> blocks;
-  for (const auto& c : cands) blocks.push_back(jacobian<Model>(p, c.first, temp) / s0);
+  for (const auto& c : cands) {
+    blocks.push_back(jacobian<Model>(p, c.first, set.fit_temperature) / s0);
+  }
   const Eigen::MatrixXd info_noise = info / (s0 * s0);
   diag->suggested_orientations.clear();
   for (std::size_t i : d_optimal_sequence(info_noise, blocks, 3, true)) {
     diag->suggested_orientations.push_back(cands[i].second);
-  }
-  Eigen::VectorXd target(n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const int jj = static_cast<int>(j);
-    const Kind kind = jj < Model::kP ? Model::kind(jj) : Kind::kTemp;
-    const double ref = jj < Model::kP ? Model::reference(jj, p) : 1.0;
-    switch (kind) {
-      case Kind::kBias: target[j] = set.target.bias_g; break;
-      case Kind::kScale: target[j] = set.target.scale * ref; break;
-      case Kind::kAngle: target[j] = set.target.angle_rad * ref; break;
-      case Kind::kTemp: target[j] = std::numeric_limits<double>::infinity(); break;
-    }
   }
   // The plan is the costly part (a D-optimal pick per added pose): only for
   // the final answer.
   diag->poses_to_target = -1;
   if (with_plan) {
     diag->poses_to_target =
-        typical_sigma > 0.0
-            ? poses_to_target(info_noise, blocks, Eigen::MatrixXd::Identity(n, n), target, 100)
-            : 0;
+        typical_sigma > 0.0 ? poses_to_target(info_noise, blocks, Eigen::MatrixXd::Identity(n, n),
+                                              target_sigmas<Model>(p, n, set.target), 100)
+                            : 0;
   }
+}
+
+// Diagnostics at p for the poses `used`; true when every parameter is
+// determined. Dilution is computed with unit pose noise (the geometry alone).
+template <class Model>
+bool diagnose(const double* p, const std::vector<PoseData>& d, const std::vector<std::size_t>& used,
+              const Settings& set, bool with_plan, KnownOrientationDiagnostics* diag) {
+  const double typical_sigma = median_sigma<Model>(d, used);
+  const Eigen::MatrixXd info = information<Model>(p, with_unit_sigma(d), used, set.fit_temperature);
+  diag->names = parameter_names<Model>(set.fit_temperature);
+  diag->dilution = dilution_of<Model>(p, info, used.size());
+  const bool determined = name_worst_determined(set.max_dilution, diag);
+  suggest<Model>(p, info, typical_sigma, set, with_plan, diag);
   diag->message.clear();
   return determined;
 }
 
-// What the engine hands back to the model-specific wrappers.
 // The χ² at s over the used poses split into what each pose's orientation
 // error could explain (its whitened residual projected on the column space of
 // ∂residual/∂δ, by central differences) and the rest; the degrees of freedom
@@ -427,42 +470,42 @@ bool diagnose(const double* p, const std::vector<PoseData>& d, const std::vector
 template <class Model>
 void split_chi2(const State<Model>& s, const std::vector<PoseData>& d,
                 const std::vector<std::size_t>& used, int params, KnownOrientationFit& f) {
-  constexpr std::size_t kD = Model::kD, kK = Model::kK;
+  constexpr std::size_t kChannels = Model::kChannels, kOrientationDims = Model::kOrientationDims;
   // A rotation keeps a reading's length: with 2 and 3 axes one direction is
   // always out of its reach (numerically, the differences may not say so).
-  constexpr std::size_t kMaxRank = kD == 1 ? 1 : kD - 1;
+  constexpr std::size_t kMaxRank = kChannels == 1 ? 1 : kChannels - 1;
   constexpr double kH = 1e-6;  // rad
-  using Vec = std::array<double, kD>;
+  using Vec = std::array<double, kChannels>;
   const auto dot = [](const Vec& x, const Vec& y) {
     double sum = 0.0;
-    for (std::size_t c = 0; c < kD; ++c) sum += x[c] * y[c];
+    for (std::size_t c = 0; c < kChannels; ++c) sum += x[c] * y[c];
     return sum;
   };
-  double dims_o = 0.0, dims_r = 0.0;
+  double orientation_dims = 0.0, other_dims = 0.0;
   for (std::size_t i : used) {
     const PoseCost<Model> cost(d[i]);
-    std::array<double, kK> nu = s.nu[i];
+    std::array<double, kOrientationDims> nu = s.nu[i];
     Vec z{};
     cost(s.p.data(), s.k.data(), nu.data(), z.data());
     double reading = 0.0;  // the whitened reading's size, the scale of "no effect"
-    for (std::size_t c = 0; c < kD; ++c) reading += std::pow(d[i].obs[c] / d[i].sigma[c], 2);
+    for (std::size_t c = 0; c < kChannels; ++c) reading += std::pow(d[i].obs[c] / d[i].sigma[c], 2);
     // An orthonormal basis of ∂residual/∂δ's columns (Gram–Schmidt): a
     // column within 1e-6 of the reading's or the largest column's size adds nothing (1 axis at 0°
     // or 180°, 3 axes' rotation about the reading itself).
     std::vector<Vec> basis;
     double scale = std::sqrt(reading);
-    for (std::size_t c = 0; c < kK && basis.size() < kMaxRank; ++c) {
+    for (std::size_t c = 0; c < kOrientationDims && basis.size() < kMaxRank; ++c) {
       Vec up{}, down{}, col{};
       nu[c] = s.nu[i][c] + kH;
       cost(s.p.data(), s.k.data(), nu.data(), up.data());
       nu[c] = s.nu[i][c] - kH;
       cost(s.p.data(), s.k.data(), nu.data(), down.data());
       nu[c] = s.nu[i][c];
-      for (std::size_t r = 0; r < kD; ++r) col[r] = (up[r] - down[r]) / (2.0 * kH);
+      for (std::size_t r = 0; r < kChannels; ++r) col[r] = (up[r] - down[r]) / (2.0 * kH);
       scale = std::max(scale, std::sqrt(dot(col, col)));
       for (const Vec& q : basis) {
         const double w = dot(q, col);
-        for (std::size_t r = 0; r < kD; ++r) col[r] -= w * q[r];
+        for (std::size_t r = 0; r < kChannels; ++r) col[r] -= w * q[r];
       }
       const double len = std::sqrt(dot(col, col));
       if (!(len > 1e-6 * scale)) continue;
@@ -473,170 +516,49 @@ void split_chi2(const State<Model>& s, const std::vector<PoseData>& d,
     for (const Vec& q : basis) along += dot(q, z) * dot(q, z);
     f.chi2_orientation += along;
     f.chi2_other += std::max(0.0, dot(z, z) - along);
-    dims_o += static_cast<double>(basis.size());
-    dims_r += static_cast<double>(kD - basis.size());
+    orientation_dims += static_cast<double>(basis.size());
+    other_dims += static_cast<double>(kChannels - basis.size());
   }
-  const double all = dims_o + dims_r;
+  const double all = orientation_dims + other_dims;
   if (!(all > 0.0)) return;
-  f.dof_orientation = dims_o - params * dims_o / all;
-  f.dof_other = dims_r - params * dims_r / all;
+  f.dof_orientation = orientation_dims - params * orientation_dims / all;
+  f.dof_other = other_dims - params * other_dims / all;
 }
 
+// What the engine hands back to the model-specific wrappers.
 template <class Model>
 struct EngineResult {
-  std::array<double, Model::kP> p{};
-  std::array<double, Model::kD> k{};
+  std::array<double, Model::kParams> p{};
+  std::array<double, Model::kChannels> k{};
   KnownOrientationFit fit;
 };
 
+// The χ² at s over the used poses: their residuals and, with a prior, their
+// orientation errors.
 template <class Model>
-Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& set,
-                                const char* what, KnownOrientationDiagnostics* diagnostics) {
-  const std::size_t n = d.size();
-  KnownOrientationDiagnostics diag;
-  // Status messages are static (the core's Status holds a literal); the
-  // detail goes to the diagnostics.
-  const auto fail = [&](StatusCode code, const char* status_text,
-                        const std::string& detail) -> Result<EngineResult<Model>> {
-    if (diag.message.empty()) diag.message = std::string(what) + ": " + detail;
-    if (diagnostics != nullptr) *diagnostics = diag;
-    return Status(code, status_text);
-  };
-  const int params = Model::kP + (set.fit_temperature ? Model::kD : 0);
-  std::vector<std::size_t> used(n);
-  std::iota(used.begin(), used.end(), std::size_t{0});
-
-  State<Model> start;
-  start.nu.assign(n, std::array<double, Model::kK>{});
-  const bool started = Model::start(d, start.p.data());
-  if (!started) Model::fallback(start.p.data());
-  const bool determined = diagnose<Model>(start.p.data(), d, used, set, false, &diag);
-  const auto refuse = [&](const std::vector<std::size_t>& poses_used) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%zu poses", poses_used.size());
-    return fail(StatusCode::kRankDeficient,
-                "known-orientation: the poses leave parameters undetermined",
-                std::string(buf) + " leave " + join(diag.worst_determined) + " undetermined (" +
-                    Model::advice() + "); add poses with " + join(diag.suggested_orientations));
-  };
-  if (static_cast<int>(n * Model::kD) < params) {
-    // Too few equations: the geometry may be fine, the count is not. (As
-    // many as parameters is an exact solve: calibrated, but unchecked.)
-    const int need = (params + Model::kD - 1) / Model::kD;
-    return fail(StatusCode::kRankDeficient, "known-orientation: too few poses",
-                std::to_string(n) + " poses give " + std::to_string(n * Model::kD) +
-                    " equations for " + std::to_string(params) + " parameters; at least " +
-                    std::to_string(need) + " are needed, more for an uncertainty (" +
-                    Model::advice() + "); add poses with " + join(diag.suggested_orientations));
-  }
-  if (!started || !determined) return refuse(used);
-
-  // Robust solve on all poses, then drop the poses that stay far off.
-  std::unique_ptr<State<Model>> cur =
-      solve<Model>(start, d, used, Loss::kCauchy, set.cauchy_scale, set);
-  if (!cur->converged)
-    return fail(StatusCode::kNotConverged, "known-orientation: no convergence", "no convergence");
-  std::vector<std::size_t> dropped;
-  double scatter = 1.0;
-  for (int round = 0; round < 3; ++round) {
-    std::vector<double> z;
-    std::vector<double> worst(used.size());
-    for (std::size_t k = 0; k < used.size(); ++k) {
-      const auto r = residual(*cur, d[used[k]], used[k]);
-      worst[k] = 0.0;
-      for (double x : r) {
-        z.push_back(x);
-        worst[k] = std::max(worst[k], std::abs(x));
-      }
-    }
-    scatter = robust_scatter(z, params);
-    std::vector<std::size_t> keep;
-    for (std::size_t k = 0; k < used.size(); ++k) {
-      (worst[k] > set.outlier_k * scatter ? dropped : keep).push_back(used[k]);
-    }
-    if (keep.size() == used.size()) break;
-    used = std::move(keep);
-    if (static_cast<int>(used.size() * Model::kD) < params) break;
-    cur = solve<Model>(*cur, d, used, Loss::kCauchy, set.cauchy_scale, set);
-    if (!cur->converged)
-      return fail(StatusCode::kNotConverged, "known-orientation: no convergence", "no convergence");
-  }
-  std::sort(dropped.begin(), dropped.end());
-  if (3 * dropped.size() > n) {
-    return fail(StatusCode::kNotConverged, "known-orientation: most poses disagree",
-                "more than a third of the poses disagree with the rest (is the fixture's angle "
-                "column right?)");
-  }
-  if (static_cast<int>(used.size() * Model::kD) < params ||
-      !diagnose<Model>(cur->p.data(), d, used, set, false, &diag)) {
-    return refuse(used);
-  }
-
-  // Final solve: Huber, quadratic for every pose that fits.
-  std::unique_ptr<State<Model>> fin =
-      solve<Model>(*cur, d, used, Loss::kHuber, set.huber_k * scatter, set);
-  if (!fin->converged)
-    return fail(StatusCode::kNotConverged, "known-orientation: no convergence", "no convergence");
-  if (!diagnose<Model>(fin->p.data(), d, used, set, set.full, &diag)) return refuse(used);
-
-  EngineResult<Model> out;
-  if (!set.full) {
-    out.p = fin->p;
-    double chi2 = 0.0;
-    for (std::size_t i : used) {
-      for (double x : residual(*fin, d[i], i)) chi2 += x * x;
-      if (set.prior_sigma > 0.0) {
-        for (double x : fin->nu[i]) chi2 += (x / set.prior_sigma) * (x / set.prior_sigma);
-      }
-    }
-    out.fit.chi2 = chi2;
-    out.fit.dof = static_cast<int>(used.size()) * Model::kD - params;
-    out.fit.dropped = dropped;
-    return out;
-  }
-
-  // Covariance of (p, k) with the δ_i marginalised.
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::DENSE_SVD;
-  co.num_threads = 1;
-  ceres::Covariance cov(co);
-  std::vector<const double*> blocks = {fin->p.data()};
-  if (set.fit_temperature) blocks.push_back(fin->k.data());
-  std::vector<std::pair<const double*, const double*>> pairs;
-  for (std::size_t a = 0; a < blocks.size(); ++a) {
-    for (std::size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
-  }
-  if (!cov.Compute(pairs, fin->problem.get())) {
-    return fail(StatusCode::kRankDeficient, "known-orientation: singular covariance",
-                "the covariance is singular");
-  }
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(params, params);
-  if (!cov.GetCovarianceMatrix(blocks, c.data())) {
-    return fail(StatusCode::kInternal, "known-orientation: covariance block missing",
-                "covariance block missing");
-  }
-
-  out.p = fin->p;
-  out.k = fin->k;
-  KnownOrientationFit& f = out.fit;
-  double chi2 = 0.0, ss = 0.0;
+double total_chi2(const State<Model>& s, const std::vector<PoseData>& d,
+                  const std::vector<std::size_t>& used, double prior_sigma) {
+  double chi2 = 0.0;
   for (std::size_t i : used) {
-    for (double x : residual(*fin, d[i], i)) chi2 += x * x;
-    if (set.prior_sigma > 0.0) {
-      for (double x : fin->nu[i]) chi2 += (x / set.prior_sigma) * (x / set.prior_sigma);
+    for (double x : residual(s, d[i], i)) chi2 += x * x;
+    if (prior_sigma > 0.0) {
+      for (double x : s.nu[i]) chi2 += (x / prior_sigma) * (x / prior_sigma);
     }
   }
-  f.dof = static_cast<int>(used.size()) * Model::kD - params;
-  f.chi2 = chi2;
-  split_chi2(*fin, d, used, params, f);
-  f.covariance_scale = covariance_factor(set.scaling, chi2, f.dof);
-  f.covariance = f.covariance_scale * Eigen::MatrixXd(c);
-  f.orientation_sigma_deg = set.prior_sigma / kDeg;
+  return chi2;
+}
+
+// Per pose at s: the worst whitened residual, the RMS error (g) and the
+// orientation error; the RMS error and the samples over the used poses.
+template <class Model>
+void pose_statistics(const State<Model>& s, const std::vector<PoseData>& d,
+                     const std::vector<std::size_t>& used, KnownOrientationFit& f) {
+  const std::size_t n = d.size();
   f.pose_residuals.resize(n);
   f.pose_errors.resize(n);
   f.orientation_error.assign(n, Eigen::Vector3d::Zero());
   for (std::size_t i = 0; i < n; ++i) {
-    const auto r = residual(*fin, d[i], i);
+    const auto r = residual(s, d[i], i);
     double worst = 0.0, e2 = 0.0;
     for (std::size_t ch = 0; ch < r.size(); ++ch) {
       worst = std::max(worst, std::abs(r[ch]));
@@ -644,18 +566,203 @@ Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& 
     }
     f.pose_residuals[i] = worst;
     f.pose_errors[i] = std::sqrt(e2 / static_cast<double>(r.size()));
-    for (int k = 0; k < Model::kK; ++k) f.orientation_error[i][k] = fin->nu[i][std::size_t(k)];
+    for (int k = 0; k < Model::kOrientationDims; ++k) {
+      f.orientation_error[i][k] = s.nu[i][std::size_t(k)];
+    }
   }
+  double ss = 0.0;
   for (std::size_t i : used) {
     ss += f.pose_errors[i] * f.pose_errors[i];
     f.samples_used += d[i].samples;
   }
   f.residual_rms = std::sqrt(ss / static_cast<double>(used.size()));
-  f.dropped = std::move(dropped);
-  f.poses_used = used.size();
-  f.diagnostics = diag;
-  if (diagnostics != nullptr) *diagnostics = diag;
-  return out;
+}
+
+// One calibration of the poses d: a robust solve, outliers dropped, a final
+// solve and its covariance. Status messages are static (the core's Status
+// holds a literal); the detail goes to the diagnostics.
+template <class Model>
+class Engine {
+ public:
+  using Outcome = Result<EngineResult<Model>>;
+
+  Engine(const std::vector<PoseData>& d, const Settings& set, const char* what,
+         KnownOrientationDiagnostics* diagnostics)
+      : d_(d),
+        set_(set),
+        what_(what),
+        diagnostics_(diagnostics),
+        params_(Model::kParams + (set.fit_temperature ? Model::kChannels : 0)) {}
+
+  Outcome run() {
+    const std::size_t n = d_.size();
+    std::vector<std::size_t> used(n);
+    std::iota(used.begin(), used.end(), std::size_t{0});
+    State<Model> start;
+    start.nu.assign(n, std::array<double, Model::kOrientationDims>{});
+    const bool started = Model::start(d_, start.p.data());
+    if (!started) Model::fallback(start.p.data());
+    const bool determined = diagnose<Model>(start.p.data(), d_, used, set_, false, &diag_);
+    if (!enough_equations(n)) return too_few_poses();
+    if (!started || !determined) return refuse(used);
+
+    // Robust solve on all poses, then drop the poses that stay far off.
+    std::unique_ptr<State<Model>> cur =
+        solve<Model>(start, d_, used, Loss::kCauchy, set_.cauchy_scale, set_);
+    if (!cur->converged) return no_convergence();
+    std::vector<std::size_t> dropped;
+    double scatter = 1.0;
+    if (!drop_outliers(cur, used, dropped, scatter)) return no_convergence();
+    std::sort(dropped.begin(), dropped.end());
+    if (3 * dropped.size() > n) {
+      return fail(StatusCode::kNotConverged, "known-orientation: most poses disagree",
+                  "more than a third of the poses disagree with the rest (is the fixture's angle "
+                  "column right?)");
+    }
+    if (!enough_equations(used.size()) ||
+        !diagnose<Model>(cur->p.data(), d_, used, set_, false, &diag_)) {
+      return refuse(used);
+    }
+
+    // Final solve: Huber, quadratic for every pose that fits.
+    std::unique_ptr<State<Model>> fin =
+        solve<Model>(*cur, d_, used, Loss::kHuber, set_.huber_k * scatter, set_);
+    if (!fin->converged) return no_convergence();
+    if (!diagnose<Model>(fin->p.data(), d_, used, set_, set_.full, &diag_)) return refuse(used);
+    if (!set_.full) return trial_result(*fin, used, std::move(dropped));
+    return full_result(*fin, used, std::move(dropped));
+  }
+
+ private:
+  Outcome fail(StatusCode code, const char* status_text, const std::string& detail) {
+    if (diag_.message.empty()) diag_.message = std::string(what_) + ": " + detail;
+    if (diagnostics_ != nullptr) *diagnostics_ = diag_;
+    return Status(code, status_text);
+  }
+
+  Outcome no_convergence() {
+    return fail(StatusCode::kNotConverged, "known-orientation: no convergence", "no convergence");
+  }
+
+  Outcome refuse(const std::vector<std::size_t>& used) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%zu poses", used.size());
+    return fail(StatusCode::kRankDeficient,
+                "known-orientation: the poses leave parameters undetermined",
+                std::string(buf) + " leave " + join(diag_.worst_determined) + " undetermined (" +
+                    Model::advice() + "); add poses with " + join(diag_.suggested_orientations));
+  }
+
+  // As many equations as parameters is an exact solve: calibrated, but
+  // unchecked.
+  bool enough_equations(std::size_t poses) const {
+    return static_cast<int>(poses * Model::kChannels) >= params_;
+  }
+
+  // Too few equations: the geometry may be fine, the count is not.
+  Outcome too_few_poses() {
+    const std::size_t n = d_.size();
+    const int need = (params_ + Model::kChannels - 1) / Model::kChannels;
+    return fail(StatusCode::kRankDeficient, "known-orientation: too few poses",
+                std::to_string(n) + " poses give " + std::to_string(n * Model::kChannels) +
+                    " equations for " + std::to_string(params_) + " parameters; at least " +
+                    std::to_string(need) + " are needed, more for an uncertainty (" +
+                    Model::advice() + "); add poses with " + join(diag_.suggested_orientations));
+  }
+
+  // Up to three rounds: drop the poses whose worst channel is beyond
+  // outlier_k robust σ and solve again; `scatter` is the last round's robust
+  // σ. False when a solve does not converge.
+  bool drop_outliers(std::unique_ptr<State<Model>>& cur, std::vector<std::size_t>& used,
+                     std::vector<std::size_t>& dropped, double& scatter) const {
+    for (int round = 0; round < 3; ++round) {
+      std::vector<double> z;
+      std::vector<double> worst(used.size());
+      for (std::size_t k = 0; k < used.size(); ++k) {
+        const auto r = residual(*cur, d_[used[k]], used[k]);
+        worst[k] = 0.0;
+        for (double x : r) {
+          z.push_back(x);
+          worst[k] = std::max(worst[k], std::abs(x));
+        }
+      }
+      scatter = robust_scatter(z, params_);
+      std::vector<std::size_t> keep;
+      for (std::size_t k = 0; k < used.size(); ++k) {
+        (worst[k] > set_.outlier_k * scatter ? dropped : keep).push_back(used[k]);
+      }
+      if (keep.size() == used.size()) break;
+      used = std::move(keep);
+      if (!enough_equations(used.size())) break;
+      cur = solve<Model>(*cur, d_, used, Loss::kCauchy, set_.cauchy_scale, set_);
+      if (!cur->converged) return false;
+    }
+    return true;
+  }
+
+  // A trial solve's answer: the parameters and the χ² only.
+  Outcome trial_result(const State<Model>& fin, const std::vector<std::size_t>& used,
+                       std::vector<std::size_t> dropped) const {
+    EngineResult<Model> out;
+    out.p = fin.p;
+    out.fit.chi2 = total_chi2(fin, d_, used, set_.prior_sigma);
+    out.fit.dof = static_cast<int>(used.size()) * Model::kChannels - params_;
+    out.fit.dropped = std::move(dropped);
+    return out;
+  }
+
+  Outcome full_result(const State<Model>& fin, const std::vector<std::size_t>& used,
+                      std::vector<std::size_t> dropped) {
+    // Covariance of (p, k) with the δ_i marginalised.
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::DENSE_SVD;
+    co.num_threads = 1;
+    ceres::Covariance cov(co);
+    std::vector<const double*> blocks = {fin.p.data()};
+    if (set_.fit_temperature) blocks.push_back(fin.k.data());
+    std::vector<std::pair<const double*, const double*>> pairs;
+    for (std::size_t a = 0; a < blocks.size(); ++a) {
+      for (std::size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
+    }
+    if (!cov.Compute(pairs, fin.problem.get())) {
+      return fail(StatusCode::kRankDeficient, "known-orientation: singular covariance",
+                  "the covariance is singular");
+    }
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(params_, params_);
+    if (!cov.GetCovarianceMatrix(blocks, c.data())) {
+      return fail(StatusCode::kInternal, "known-orientation: covariance block missing",
+                  "covariance block missing");
+    }
+    EngineResult<Model> out;
+    out.p = fin.p;
+    out.k = fin.k;
+    KnownOrientationFit& f = out.fit;
+    f.chi2 = total_chi2(fin, d_, used, set_.prior_sigma);
+    f.dof = static_cast<int>(used.size()) * Model::kChannels - params_;
+    split_chi2(fin, d_, used, params_, f);
+    f.covariance_scale = covariance_factor(set_.scaling, f.chi2, f.dof);
+    f.covariance = f.covariance_scale * Eigen::MatrixXd(c);
+    f.orientation_sigma_deg = set_.prior_sigma / kDeg;
+    pose_statistics(fin, d_, used, f);
+    f.dropped = std::move(dropped);
+    f.poses_used = used.size();
+    f.diagnostics = diag_;
+    if (diagnostics_ != nullptr) *diagnostics_ = diag_;
+    return out;
+  }
+
+  const std::vector<PoseData>& d_;
+  const Settings& set_;
+  const char* what_;
+  KnownOrientationDiagnostics* diagnostics_;
+  int params_;  // solved: the model's, and the temperature coefficients when fitted
+  KnownOrientationDiagnostics diag_;
+};
+
+template <class Model>
+Result<EngineResult<Model>> run(const std::vector<PoseData>& d, const Settings& set,
+                                const char* what, KnownOrientationDiagnostics* diagnostics) {
+  return Engine<Model>(d, set, what, diagnostics).run();
 }
 
 // run() with the fixture's error estimated when asked: the total χ² (data
@@ -756,19 +863,19 @@ void to_unit(double g, bool fit_temperature, EngineResult<Model>& e) {
   Eigen::VectorXd u(n);
   for (Eigen::Index j = 0; j < n; ++j) {
     const int jj = static_cast<int>(j);
-    u[j] = jj < Model::kP && !Model::in_reading_unit(jj) ? 1.0 : g;
+    u[j] = jj < Model::kParams && !Model::in_reading_unit(jj) ? 1.0 : g;
   }
   e.fit.covariance = u.asDiagonal() * e.fit.covariance * u.asDiagonal();
-  for (int j = 0; j < Model::kP; ++j) e.p[std::size_t(j)] *= u[j];
+  for (int j = 0; j < Model::kParams; ++j) e.p[std::size_t(j)] *= u[j];
   TemperatureTerms& t = e.fit.temperature;
   t.fitted = fit_temperature;
-  t.coefficient = Eigen::VectorXd::Zero(Model::kD);
-  t.coefficient_sigma = Eigen::VectorXd::Zero(Model::kD);
+  t.coefficient = Eigen::VectorXd::Zero(Model::kChannels);
+  t.coefficient_sigma = Eigen::VectorXd::Zero(Model::kChannels);
   if (fit_temperature) {
-    for (int c = 0; c < Model::kD; ++c) {
+    for (int c = 0; c < Model::kChannels; ++c) {
       t.coefficient[c] = e.k[std::size_t(c)] * g;
       t.coefficient_sigma[c] =
-          std::sqrt(std::max(0.0, e.fit.covariance(Model::kP + c, Model::kP + c)));
+          std::sqrt(std::max(0.0, e.fit.covariance(Model::kParams + c, Model::kParams + c)));
     }
   }
 }
