@@ -638,11 +638,7 @@ Axis3Params<double> GravityNormResult::params() const {
 
 namespace {
 
-// The whole calibration, with `preset` skews held from the start (none: they
-// are held where the poses turn out not to determine them).
-Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
-                                    const GravityNormOptions& options,
-                                    GravityNormDiagnostics* diagnostics, Held preset) {
+Status check_inputs(const std::vector<PoseObservation>& poses, const GravityNormOptions& options) {
   if (!(options.gravity > 0.0) || !std::isfinite(options.gravity)) {
     return Status(StatusCode::kInvalidArgument, "gravity-norm: gravity must be finite and > 0");
   }
@@ -667,295 +663,341 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
     }
   }
   if (poses.empty()) return Status(StatusCode::kRankDeficient, "gravity-norm: no poses");
+  return Status::Ok();
+}
 
-  // Solve in the poses' own frame (centre and radius of their sphere), so
-  // neither the readings' unit nor their offset reaches the solver; g below
-  // is that radius, and the centre is added back to the bias at the end.
-  std::vector<Eigen::Vector3d> means(poses.size());
-  for (std::size_t i = 0; i < poses.size(); ++i) means[i] = poses[i].mean;
-  const ReadingFrame frame = reading_frame(means, 3);
-  const double g = frame.scale;
-  std::vector<PoseObservation> obs(poses);
-  for (PoseObservation& o : obs) {
-    o.mean = frame.to_normalised(o.mean);
-    o.mean_sigma /= g;
-    o.mean_cov /= g * g;
+// The poses in the frame of their own sphere (units of gravity), with their
+// temperatures, and the views of them that the solves need.
+struct PoseSet {
+  PoseSet(const std::vector<PoseObservation>& poses, const ReadingFrame& frame,
+          const GravityNormOptions& opts)
+      : options(opts), obs(poses) {
+    const double g = frame.scale;
+    for (PoseObservation& o : obs) {
+      o.mean = frame.to_normalised(o.mean);
+      o.mean_sigma /= g;
+      o.mean_cov /= g * g;
+    }
+    readings.resize(obs.size());
+    for (std::size_t i = 0; i < obs.size(); ++i) readings[i] = obs[i].mean;
   }
-  const std::size_t n = obs.size();
-  std::vector<Eigen::Vector3d> r(n);
-  for (std::size_t i = 0; i < n; ++i) r[i] = obs[i].mean;
+
   // Temperatures: the drift k·(T − T_ref) is fitted jointly when they span
-  // enough (or when asked); r stays the raw reading, corrected(p) removes it.
-  std::vector<double> temps(n), dt;
-  for (std::size_t i = 0; i < n; ++i) temps[i] = obs[i].temp_c;
-  double t_ref = 0.0;
-  bool temp_invalid = false;
-  const bool fit_t = fits_temperature(options.temperature, options.min_temp_span_c, temps, &dt,
-                                      &t_ref, &temp_invalid);
-  if (temp_invalid) {
-    return Status(StatusCode::kInvalidArgument,
-                  "gravity-norm: temperature terms need every pose's temperature");
+  // enough (or when asked); `readings` stay raw, corrected() removes it.
+  Status prepare_temperature() {
+    std::vector<double> temps(obs.size());
+    for (std::size_t i = 0; i < obs.size(); ++i) temps[i] = obs[i].temp_c;
+    bool invalid = false;
+    fit_temperature = fits_temperature(options.temperature, options.min_temp_span_c, temps, &dt,
+                                       &t_ref, &invalid);
+    if (invalid) {
+      return Status(StatusCode::kInvalidArgument,
+                    "gravity-norm: temperature terms need every pose's temperature");
+    }
+    solved = kP + (fit_temperature ? 3 : 0);
+    return Status::Ok();
   }
-  int np = kP + (fit_t ? 3 : 0);  // parameters solved (fewer once skews are held)
-  const auto corrected = [&](const Params& at, const std::vector<std::size_t>& idx) {
+
+  std::size_t size() const { return obs.size(); }
+
+  // The readings `idx` with the drift at `at` removed.
+  std::vector<Eigen::Vector3d> corrected(const Params& at,
+                                         const std::vector<std::size_t>& idx) const {
     std::vector<Eigen::Vector3d> out(idx.size());
-    for (std::size_t k = 0; k < idx.size(); ++k) out[k] = r[idx[k]] - at.drift() * dt[idx[k]];
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      out[k] = readings[idx[k]] - at.drift() * dt[idx[k]];
+    }
     return out;
-  };
+  }
 
-  GravityNormDiagnostics diag;
   // The median radial σ of the poses: the noise a further pose would have.
-  const auto typical_sigma = [&](const Params& at) {
-    std::vector<double> s(n);
-    for (std::size_t i = 0; i < n; ++i) s[i] = radial_sigma(at, obs[i], options.min_sigma);
+  double typical_sigma(const Params& at) const {
+    std::vector<double> s(size());
+    for (std::size_t i = 0; i < size(); ++i) s[i] = radial_sigma(at, obs[i], options.min_sigma);
     return median_abs(std::move(s));
-  };
-  const auto fail = [&](Status st) -> Result<GravityNormResult> {
-    if (diagnostics != nullptr) *diagnostics = diag;
-    return st;
-  };
-  const auto drift_undetermined = [&](const std::vector<std::string>& weak) {
-    diag.worst_determined = weak;
-    diag.message =
-        "gravity-norm: the temperatures do not separate the bias drift from the bias "
-        "(" +
-        join(weak) +
-        " undetermined): record poses at several temperatures, or calibrate "
-        "with --temperature off";
-    return fail(Status(StatusCode::kRankDeficient,
-                       "gravity-norm: the temperatures leave the drift undetermined"));
-  };
-  // Every pose at one temperature (asked for with kOn): no drift can be told
-  // from the bias, and the solver would be handed parameters with no
-  // gradient at all.
-  if (fit_t && std::all_of(dt.begin(), dt.end(), [&](double x) { return x == dt.front(); })) {
-    return drift_undetermined({"k_x", "k_y", "k_z"});
   }
 
-  // 1. Start: the algebraic ellipsoid, weighted by the poses' rough σ.
-  Params start;
-  {
-    std::vector<double> w(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      w[i] = 1.0 / std::max(options.min_sigma, obs[i].mean_sigma.norm() / std::sqrt(3.0));
-    }
-    const double wmax = *std::max_element(w.begin(), w.end());
-    for (double& x : w) x /= wmax;
-    if (!ellipsoid_start(r, w, &start)) {
-      start = fallback_start(r);
-    } else if (n >= kLmedsMinPoses) {
-      // A pose that moved drags the algebraic fit; when the start leaves a
-      // pose far off, a least-median start from subsets is tried as well.
-      const double med = median_abs_residual(start, obs, options.min_sigma);
-      double worst = 0.0;
-      for (const auto& o : obs) {
-        worst = std::max(
-            worst, std::abs(pose_error(start, o.mean)) / radial_sigma(start, o, options.min_sigma));
-      }
-      Params alt;
-      // (A median well above the ~0.7 of Gaussian residuals means the start
-      // itself is dragged.)
-      if ((med > 2.0 || worst > options.outlier_k * std::max(1.0, 1.4826 * med)) &&
-          lmeds_start(obs, r, w, options.min_sigma, &alt) &&
-          median_abs_residual(alt, obs, options.min_sigma) < med) {
-        start = alt;
-      }
-    }
-  }
-  start.held = preset;
-  if (!diagnose(start, r, typical_sigma(start), options, false, &diag) &&
-      (preset.count() > 0 ||
-       !hold_undetermined_skews(r, typical_sigma(start), options, &start, &diag))) {
-    if (n < kGravityNormParams - 3) {
-      return fail(Status(StatusCode::kRankDeficient,
-                         "gravity-norm: fewer than 6 poses (9 needed, 12 or more recommended)"));
-    }
-    return fail(Status(StatusCode::kRankDeficient,
-                       "gravity-norm: the poses leave parameters undetermined"));
-  }
-  np -= start.held.count();
-  const std::size_t min_poses = kGravityNormParams - static_cast<std::size_t>(start.held.count());
-  double tau = 0.0;  // the model's misfit, an excess σ per pose (g)
-
-  // 2. Robust solve on all poses: Huber (convex) from the algebraic start,
-  // then Cauchy (which all but ignores a pose far off); drop the poses that
-  // stay far off and repeat.
-  // The poses' radial σ at p, widened by a misfit (0: their own).
-  const auto sigmas = [&](const Params& p, const std::vector<std::size_t>& idx, double misfit) {
+  // The radial σ at p of the poses `idx`, widened by a misfit (0: their own).
+  std::vector<double> sigmas(const Params& p, const std::vector<std::size_t>& idx,
+                             double misfit) const {
     std::vector<double> s(idx.size());
     for (std::size_t k = 0; k < idx.size(); ++k) {
       s[k] = std::hypot(radial_sigma(p, obs[idx[k]], options.min_sigma), misfit);
     }
     return s;
-  };
-  const auto subset = [&](const std::vector<std::size_t>& idx) {
+  }
+
+  // The norm errors at p of the poses `idx`, drift removed.
+  std::vector<double> errors(const Params& p, const std::vector<std::size_t>& idx) const {
+    const std::vector<Eigen::Vector3d> corrected_readings = corrected(p, idx);
+    std::vector<double> e(idx.size());
+    for (std::size_t k = 0; k < idx.size(); ++k) e[k] = pose_error(p, corrected_readings[k]);
+    return e;
+  }
+
+  std::vector<Eigen::Vector3d> subset(const std::vector<std::size_t>& idx) const {
     std::vector<Eigen::Vector3d> out(idx.size());
-    for (std::size_t k = 0; k < idx.size(); ++k) out[k] = r[idx[k]];
+    for (std::size_t k = 0; k < idx.size(); ++k) out[k] = readings[idx[k]];
     return out;
-  };
-  const auto subset_dt = [&](const std::vector<std::size_t>& idx) {
+  }
+
+  std::vector<double> subset_dt(const std::vector<std::size_t>& idx) const {
     std::vector<double> out(idx.size());
     for (std::size_t k = 0; k < idx.size(); ++k) out[k] = dt[idx[k]];
     return out;
-  };
-  std::vector<std::size_t> used(n);
-  std::iota(used.begin(), used.end(), std::size_t{0});
-  Params current = start;
-  // The robust misfit at `at` over the used poses (the Cauchy loss must see
+  }
+
+  // The robust misfit at `at` over the poses `used` (the Cauchy loss must see
   // the residuals' real spread, not only the poses' noise).
-  const auto robust_misfit = [&](const Params& at) {
+  double robust_misfit(const Params& at, const std::vector<std::size_t>& used) const {
     // A median says little about the spread with few spare poses: then the
     // poses' own σ, scaled by the robust scatter, judge as before.
     constexpr int kMinSpare = 4;
-    if (static_cast<int>(used.size()) - np < kMinSpare) return 0.0;
-    const std::vector<Eigen::Vector3d> rc = corrected(at, used);
-    std::vector<double> e(used.size());
-    for (std::size_t k = 0; k < used.size(); ++k) e[k] = pose_error(at, rc[k]);
-    return misfit_sigma(e, sigmas(at, used, 0.0), np, true);
-  };
-  // Huber from the start, the misfit re-estimated between solves: the first,
-  // L1-like solve interpolates some poses, so its residuals alone understate
-  // the misfit (docs/calibration.md, "The model's misfit").
-  for (int it = 0; it < 4; ++it) {
-    std::unique_ptr<Fit> f = solve(current, r, dt, sigmas(current, used, tau), Loss::kHuber, 2.0,
-                                   options.max_iterations, fit_t);
-    if (f->converged) current = f->p;
-    const double before = tau;
-    tau = robust_misfit(current);
-    if (!(std::abs(tau - before) > 0.05 * tau)) break;
+    if (static_cast<int>(used.size()) - solved < kMinSpare) return 0.0;
+    return misfit_sigma(errors(at, used), sigmas(at, used, 0.0), solved, true);
   }
+
+  std::unique_ptr<Fit> solve_subset(const Params& from, const std::vector<std::size_t>& idx,
+                                    const std::vector<double>& sigma, Loss loss,
+                                    double loss_scale) const {
+    return solve(from, subset(idx), subset_dt(idx), sigma, loss, loss_scale, options.max_iterations,
+                 fit_temperature);
+  }
+
+  const GravityNormOptions& options;
+  std::vector<PoseObservation> obs;
+  std::vector<Eigen::Vector3d> readings;  // obs' means
+  std::vector<double> dt;                 // temperature − reference, °C
+  double t_ref = 0.0;
+  bool fit_temperature = false;
+  int solved = kP;  // parameters solved (fewer once skews are held)
+};
+
+// The refusal when the temperatures do not separate the drift from the bias.
+Status drift_undetermined(const std::vector<std::string>& weak, GravityNormDiagnostics* diag) {
+  diag->worst_determined = weak;
+  diag->message =
+      "gravity-norm: the temperatures do not separate the bias drift from the bias "
+      "(" +
+      join(weak) +
+      " undetermined): record poses at several temperatures, or calibrate "
+      "with --temperature off";
+  return Status(StatusCode::kRankDeficient,
+                "gravity-norm: the temperatures leave the drift undetermined");
+}
+
+// The algebraic ellipsoid, weighted by the poses' rough σ; a least-median
+// start instead when a pose that moved drags it.
+Params algebraic_start(const PoseSet& ps) {
+  const GravityNormOptions& options = ps.options;
+  const std::size_t n = ps.size();
+  std::vector<double> w(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    w[i] = 1.0 / std::max(options.min_sigma, ps.obs[i].mean_sigma.norm() / std::sqrt(3.0));
+  }
+  const double wmax = *std::max_element(w.begin(), w.end());
+  for (double& x : w) x /= wmax;
+  Params start;
+  if (!ellipsoid_start(ps.readings, w, &start)) return fallback_start(ps.readings);
+  if (n < kLmedsMinPoses) return start;
+  const double med = median_abs_residual(start, ps.obs, options.min_sigma);
+  double worst = 0.0;
+  for (const auto& o : ps.obs) {
+    worst = std::max(
+        worst, std::abs(pose_error(start, o.mean)) / radial_sigma(start, o, options.min_sigma));
+  }
+  Params alt;
+  // (A median well above the ~0.7 of Gaussian residuals means the start
+  // itself is dragged.)
+  if ((med > 2.0 || worst > options.outlier_k * std::max(1.0, 1.4826 * med)) &&
+      lmeds_start(ps.obs, ps.readings, w, options.min_sigma, &alt) &&
+      median_abs_residual(alt, ps.obs, options.min_sigma) < med) {
+    return alt;
+  }
+  return start;
+}
+
+// Refuses a start whose poses do not determine the parameters, unless
+// holding skews (`preset`, or those found undetermined) makes them.
+Status check_determined(const PoseSet& ps, Held preset, Params* start,
+                        GravityNormDiagnostics* diag) {
+  start->held = preset;
+  if (diagnose(*start, ps.readings, ps.typical_sigma(*start), ps.options, false, diag)) {
+    return Status::Ok();
+  }
+  if (preset.count() == 0 &&
+      hold_undetermined_skews(ps.readings, ps.typical_sigma(*start), ps.options, start, diag)) {
+    return Status::Ok();
+  }
+  if (ps.size() < kGravityNormParams - 3) {
+    return Status(StatusCode::kRankDeficient,
+                  "gravity-norm: fewer than 6 poses (9 needed, 12 or more recommended)");
+  }
+  return Status(StatusCode::kRankDeficient,
+                "gravity-norm: the poses leave parameters undetermined");
+}
+
+// The poses the solves keep and drop, and the model's misfit.
+struct Selection {
+  std::vector<std::size_t> used, dropped;
+  double misfit = 0.0;  // an excess σ per pose (g)
+};
+
+// Huber from the start, the misfit re-estimated between solves: the first,
+// L1-like solve interpolates some poses, so its residuals alone understate
+// the misfit (docs/calibration.md, "The model's misfit").
+void huber_with_misfit(const PoseSet& ps, Params* current, Selection* sel) {
+  for (int it = 0; it < 4; ++it) {
+    std::unique_ptr<Fit> f =
+        solve(*current, ps.readings, ps.dt, ps.sigmas(*current, sel->used, sel->misfit),
+              Loss::kHuber, 2.0, ps.options.max_iterations, ps.fit_temperature);
+    if (f->converged) *current = f->p;
+    const double before = sel->misfit;
+    sel->misfit = ps.robust_misfit(*current, sel->used);
+    if (!(std::abs(sel->misfit - before) > 0.05 * sel->misfit)) break;
+  }
+}
+
+// Up to three rounds: solve on the used poses, drop those far off, repeat.
+Status drop_outliers(const PoseSet& ps, std::size_t min_poses, Params* current, Selection* sel) {
   // The floor of the misfit while outliers are sought: a redescending loss can
   // fit a subset of the poses closer than the misfit allows.
-  const double tau_start = tau;
-  std::vector<std::size_t> dropped;
+  const double misfit_floor = sel->misfit;
+  std::vector<std::size_t>& used = sel->used;
   for (int round = 0; round < 3; ++round) {
-    tau = std::max(tau_start, robust_misfit(current));
-    const std::vector<double> s = sigmas(current, used, tau);
+    sel->misfit = std::max(misfit_floor, ps.robust_misfit(*current, used));
     // A redescending loss where the scale is known (the poses' own σ); a
     // convex one where it is estimated (the misfit), which a redescending
     // loss would shrink by fitting a subset of the poses.
-    const bool known_scale = tau_start == 0.0;
-    std::unique_ptr<Fit> f =
-        solve(current, subset(used), subset_dt(used), s, known_scale ? Loss::kCauchy : Loss::kHuber,
-              known_scale ? options.cauchy_scale : 2.0, options.max_iterations, fit_t);
-    if (!f->converged)
-      return fail(Status(StatusCode::kNotConverged, "gravity-norm: no convergence"));
-    current = f->p;
+    const bool known_scale = misfit_floor == 0.0;
+    std::unique_ptr<Fit> f = ps.solve_subset(*current, used, ps.sigmas(*current, used, sel->misfit),
+                                             known_scale ? Loss::kCauchy : Loss::kHuber,
+                                             known_scale ? ps.options.cauchy_scale : 2.0);
+    if (!f->converged) return Status(StatusCode::kNotConverged, "gravity-norm: no convergence");
+    *current = f->p;
     // A pose is an outlier against the robust spread of the residuals: the
     // poses' σ widened by the misfit their median says the model has.
-    const std::vector<Eigen::Vector3d> rc = corrected(current, used);
-    std::vector<double> e(used.size()), z(used.size());
-    for (std::size_t k = 0; k < used.size(); ++k) e[k] = pose_error(current, rc[k]);
-    tau = std::max(tau_start, misfit_sigma(e, sigmas(current, used, 0.0), np, true));
-    const std::vector<double> s2 = sigmas(current, used, tau);
-    for (std::size_t k = 0; k < used.size(); ++k) z[k] = e[k] / s2[k];
-    const double scatter = robust_scatter(z, np);
+    const std::vector<double> e = ps.errors(*current, used);
+    sel->misfit =
+        std::max(misfit_floor, misfit_sigma(e, ps.sigmas(*current, used, 0.0), ps.solved, true));
+    const std::vector<double> widened = ps.sigmas(*current, used, sel->misfit);
+    std::vector<double> z(used.size());
+    for (std::size_t k = 0; k < used.size(); ++k) z[k] = e[k] / widened[k];
+    const double scatter = robust_scatter(z, ps.solved);
     std::vector<std::size_t> keep;
     for (std::size_t k = 0; k < used.size(); ++k) {
-      if (std::abs(z[k]) > options.outlier_k * scatter) {
-        dropped.push_back(used[k]);
-      } else {
-        keep.push_back(used[k]);
-      }
+      (std::abs(z[k]) > ps.options.outlier_k * scatter ? sel->dropped : keep).push_back(used[k]);
     }
     if (keep.size() == used.size()) break;
     used = std::move(keep);
     if (used.size() < min_poses) break;
   }
-  std::sort(dropped.begin(), dropped.end());
-  if (3 * dropped.size() > n) {
-    diag.message = "gravity-norm: more than a third of the poses are inconsistent with the rest";
-    return fail(Status(StatusCode::kNotConverged,
-                       "gravity-norm: more than a third of the poses are outliers"));
-  }
-  if (used.size() < min_poses) {
-    diagnose(current, corrected(current, used), typical_sigma(current), options, false, &diag);
-    return fail(Status(StatusCode::kRankDeficient,
-                       "gravity-norm: too few poses left after dropping outliers"));
-  }
+  return Status::Ok();
+}
 
-  // 3. Final solve on the kept poses, Huber loss (quadratic for every pose
-  // that fits, so the covariance is the plain one), with σ at the robust
-  // solution widened by the misfit: re-estimated from all kept residuals
-  // (χ² = dof) when the poses' own σ fail the χ² test, and solved again.
-  const std::vector<Eigen::Vector3d> ru = subset(used);
-  std::vector<double> su;
-  std::unique_ptr<Fit> fit;
+// Robust solve on all poses: Huber (convex) from the algebraic start, then
+// Cauchy (which all but ignores a pose far off); drop the poses that stay far
+// off and repeat. A refusal when too many are dropped.
+Status robust_solve(const PoseSet& ps, std::size_t min_poses, Params* current, Selection* sel,
+                    GravityNormDiagnostics* diag) {
+  sel->used.resize(ps.size());
+  std::iota(sel->used.begin(), sel->used.end(), std::size_t{0});
+  huber_with_misfit(ps, current, sel);
+  if (Status st = drop_outliers(ps, min_poses, current, sel); !st.ok()) return st;
+  std::sort(sel->dropped.begin(), sel->dropped.end());
+  if (3 * sel->dropped.size() > ps.size()) {
+    diag->message = "gravity-norm: more than a third of the poses are inconsistent with the rest";
+    return Status(StatusCode::kNotConverged,
+                  "gravity-norm: more than a third of the poses are outliers");
+  }
+  if (sel->used.size() < min_poses) {
+    diagnose(*current, ps.corrected(*current, sel->used), ps.typical_sigma(*current), ps.options,
+             false, diag);
+    return Status(StatusCode::kRankDeficient,
+                  "gravity-norm: too few poses left after dropping outliers");
+  }
+  return Status::Ok();
+}
+
+// The final solve: Huber on the kept poses (quadratic for every pose that
+// fits, so the covariance is the plain one), with σ at the robust solution
+// widened by the misfit, re-estimated from all kept residuals (χ² = dof) when
+// the poses' own σ fail the χ² test, and solved again. `kept_sigmas`: the σ
+// of the last solve.
+Status final_solve(const PoseSet& ps, const Params& current, Selection* sel,
+                   std::vector<double>* kept_sigmas, std::unique_ptr<Fit>* fit,
+                   GravityNormDiagnostics* diag) {
+  const std::vector<std::size_t>& used = sel->used;
   for (int pass = 0; pass < 3; ++pass) {
-    const Params& at = pass == 0 ? current : fit->p;
-    const std::vector<Eigen::Vector3d> rc = corrected(at, used);
-    std::vector<double> e(used.size()), z(used.size());
-    for (std::size_t k = 0; k < used.size(); ++k) e[k] = pose_error(at, rc[k]);
-    const double solved_with = tau;
-    su = sigmas(at, used, 0.0);
+    const Params& at = pass == 0 ? current : (*fit)->p;
+    const std::vector<double> e = ps.errors(at, used);
+    const double solved_with = sel->misfit;
+    *kept_sigmas = ps.sigmas(at, used, 0.0);
     double chi2 = 0.0;
-    for (std::size_t k = 0; k < used.size(); ++k) chi2 += (e[k] / su[k]) * (e[k] / su[k]);
-    const int dof = static_cast<int>(used.size()) - np;
-    const bool misfit = dof > 0 && chi2 > chi2_quantile_99(static_cast<double>(dof));
-    if (pass > 0 && !misfit) {
+    for (std::size_t k = 0; k < used.size(); ++k) {
+      chi2 += (e[k] / (*kept_sigmas)[k]) * (e[k] / (*kept_sigmas)[k]);
+    }
+    const int dof = static_cast<int>(used.size()) - ps.solved;
+    const bool misfits = dof > 0 && chi2 > chi2_quantile_99(static_cast<double>(dof));
+    if (pass > 0 && !misfits) {
       // Fits its own σ now: the last solve's misfit stands, as its σ do.
-      tau = solved_with;
-      su = sigmas(at, used, tau);
+      sel->misfit = solved_with;
+      *kept_sigmas = ps.sigmas(at, used, sel->misfit);
       break;
     }
-    tau = misfit ? misfit_sigma(e, su, np, false) : 0.0;
-    su = sigmas(at, used, tau);
-    for (std::size_t k = 0; k < used.size(); ++k) z[k] = e[k] / su[k];
-    const double scatter = robust_scatter(z, np);
+    sel->misfit = misfits ? misfit_sigma(e, *kept_sigmas, ps.solved, false) : 0.0;
+    *kept_sigmas = ps.sigmas(at, used, sel->misfit);
+    std::vector<double> z(used.size());
+    for (std::size_t k = 0; k < used.size(); ++k) z[k] = e[k] / (*kept_sigmas)[k];
+    const double scatter = robust_scatter(z, ps.solved);
     const Params from = at;
-    fit = solve(from, ru, subset_dt(used), su, Loss::kHuber, options.huber_k * scatter,
-                options.max_iterations, fit_t);
-    if (!fit->converged)
-      return fail(Status(StatusCode::kNotConverged, "gravity-norm: no convergence"));
-    if (!misfit) break;
+    *fit = ps.solve_subset(from, used, *kept_sigmas, Loss::kHuber, ps.options.huber_k * scatter);
+    if (!(*fit)->converged)
+      return Status(StatusCode::kNotConverged, "gravity-norm: no convergence");
+    if (!misfits) break;
   }
   // A misfit of several percent of g is not a sensor's nonlinearity: the
   // poses are not one sensor on one sphere (most of them moved, or mixed units).
   constexpr double kMaxMisfit = 0.05;
-  if (tau > kMaxMisfit) {
-    diag.message = "gravity-norm: the poses scatter by " + std::to_string(tau * 1e3) +
-                   " mg beyond their noise: not one sensor on one sphere (did most poses move?)";
-    return fail(Status(StatusCode::kNotConverged,
-                       "gravity-norm: the poses are inconsistent with one another"));
+  if (sel->misfit > kMaxMisfit) {
+    diag->message = "gravity-norm: the poses scatter by " + std::to_string(sel->misfit * 1e3) +
+                    " mg beyond their noise: not one sensor on one sphere (did most poses move?)";
+    return Status(StatusCode::kNotConverged,
+                  "gravity-norm: the poses are inconsistent with one another");
   }
-  fit->p.settle();
-  make_diagonal_positive(&fit->p);
-  const Params& p = fit->p;
+  return Status::Ok();
+}
 
-  // 4. Observability at the solution, with the poses actually used (their
-  // readings corrected for the fitted drift); the drift itself must be
-  // separable from the bias (temperatures not tied to the orientations).
-  const std::vector<Eigen::Vector3d> ruc = corrected(p, used);
-  if (!diagnose(p, ruc, typical_sigma(p), options, true, &diag)) {
-    // The start may look better determined than the solution: hold there.
-    Params q = p;
-    if (preset.count() == 0 && p.held.count() == 0 &&
-        hold_undetermined_skews(ruc, typical_sigma(p), options, &q, &diag))
-      return calibrate(poses, options, diagnostics, q.held);
-    return fail(Status(StatusCode::kRankDeficient,
-                       "gravity-norm: the poses leave parameters undetermined"));
+// The drift coefficients the temperatures of the kept poses (`kept`, drift
+// removed) do not separate from the bias, by name; the plan with the drift's
+// correlations (they can dominate a scale) into the diagnostics.
+std::vector<std::string> undetermined_drift(const PoseSet& ps, const Params& p,
+                                            const std::vector<std::size_t>& used,
+                                            const std::vector<Eigen::Vector3d>& kept,
+                                            GravityNormDiagnostics* diag) {
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(12, 12);
+  for (std::size_t k = 0; k < used.size(); ++k) {
+    Eigen::RowVectorXd row(12);
+    row.head<9>() = jacobian_row(p, kept[k]);
+    row.tail<3>() = row.head<3>() * ps.dt[used[k]];
+    info += row.transpose() * row;
   }
-  if (fit_t) {
-    Eigen::MatrixXd info = Eigen::MatrixXd::Zero(12, 12);
-    for (std::size_t k = 0; k < used.size(); ++k) {
-      Eigen::RowVectorXd row(12);
-      row.head<9>() = jacobian_row(p, ruc[k]);
-      row.tail<3>() = row.head<3>() * dt[used[k]];
-      info += row.transpose() * row;
-    }
-    const Eigen::VectorXd s = predicted_sigma(info, Eigen::MatrixXd::Identity(12, 12)).tail<3>() *
-                              std::sqrt(static_cast<double>(used.size()));
-    std::vector<std::string> weak;
-    const char* names[3] = {"k_x", "k_y", "k_z"};
-    for (int i = 0; i < 3; ++i) {
-      if (s[i] > options.max_dilution) weak.push_back(names[i]);
-    }
-    // The plan with the drift's correlations (they can dominate a scale).
-    plan(p, info, typical_sigma(p), options.target, &diag);
-    if (!weak.empty()) return drift_undetermined(weak);
+  const Eigen::VectorXd s = predicted_sigma(info, Eigen::MatrixXd::Identity(12, 12)).tail<3>() *
+                            std::sqrt(static_cast<double>(used.size()));
+  std::vector<std::string> weak;
+  const char* names[3] = {"k_x", "k_y", "k_z"};
+  for (int i = 0; i < 3; ++i) {
+    if (s[i] > ps.options.max_dilution) weak.push_back(names[i]);
   }
+  plan(p, info, ps.typical_sigma(p), ps.options.target, diag);
+  return weak;
+}
 
-  // 5. Covariance of (b, c) in gravity units.
+// Covariance of (b, c) in gravity units at the fit, marginalised over the
+// drift, and the drift's own block (0 unless fitted).
+Status covariance_at(const Fit& fit, bool fit_temperature, Mat9* cov_bc, Eigen::Matrix3d* cov_k,
+                     GravityNormDiagnostics* diag) {
+  const Params& p = fit.p;
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::DENSE_SVD;
   co.num_threads = 1;
@@ -963,93 +1005,181 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
   std::vector<std::pair<const double*, const double*>> blocks = {
       {p.b, p.b}, {p.b, p.c}, {p.c, p.c}};
   std::vector<const double*> solved = {p.b, p.c};
-  if (fit_t) {
+  if (fit_temperature) {
     blocks.insert(blocks.end(), {{p.b, p.k}, {p.c, p.k}, {p.k, p.k}});
     solved.push_back(p.k);
   }
-  if (!cov.Compute(blocks, fit->problem.get())) {
-    diag.message = "gravity-norm: the covariance is singular";
-    return fail(Status(StatusCode::kRankDeficient, "gravity-norm: covariance is singular"));
+  if (!cov.Compute(blocks, fit.problem.get())) {
+    diag->message = "gravity-norm: the covariance is singular";
+    return Status(StatusCode::kRankDeficient, "gravity-norm: covariance is singular");
   }
-  const int ambient = kP + (fit_t ? 3 : 0);  // held entries included, at 0 variance
+  const int ambient = kP + (fit_temperature ? 3 : 0);  // held entries included, at 0 variance
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cov_rm(ambient, ambient);
   if (!cov.GetCovarianceMatrix(solved, cov_rm.data())) {
-    return fail(Status(StatusCode::kInternal, "gravity-norm: covariance block missing"));
+    return Status(StatusCode::kInternal, "gravity-norm: covariance block missing");
   }
-  // (b, c) marginalised over the drift; the drift's own block.
-  Mat9 cov_n = cov_rm.topLeftCorner<9, 9>();
-  Eigen::Matrix3d cov_k = Eigen::Matrix3d::Zero();
-  if (fit_t) cov_k = cov_rm.bottomRightCorner<3, 3>();
+  *cov_bc = cov_rm.topLeftCorner<9, 9>();
+  *cov_k = Eigen::Matrix3d::Zero();
+  if (fit_temperature) *cov_k = cov_rm.bottomRightCorner<3, 3>();
+  return Status::Ok();
+}
 
-  GravityNormResult res;
+// χ², the residual RMS and the covariance's scale over the kept poses
+// (`kept`, drift removed, at σ `kept_sigmas`); the drift in the readings'
+// unit (g) with its σ from `cov_k` (scaled).
+double fit_statistics(const PoseSet& ps, const Params& p, const std::vector<Eigen::Vector3d>& kept,
+                      const std::vector<double>& kept_sigmas, double g,
+                      const Eigen::Matrix3d& cov_k, GravityNormResult* res) {
   double chi2 = 0.0, ss = 0.0;
-  for (std::size_t k = 0; k < used.size(); ++k) {
-    const double e = pose_error(p, ruc[k]);
-    chi2 += (e / su[k]) * (e / su[k]);
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    const double e = pose_error(p, kept[k]);
+    chi2 += (e / kept_sigmas[k]) * (e / kept_sigmas[k]);
     ss += e * e;
   }
-  res.chi2 = chi2;
-  res.dof = static_cast<int>(used.size()) - np;
-  res.residual_rms = std::sqrt(ss / static_cast<double>(used.size()));
-  const double factor = covariance_factor(options.covariance_scaling, chi2, res.dof);
-  res.covariance_scale = factor;
-  cov_n *= factor;
-  cov_k *= factor;
-  res.temperature.fitted = fit_t;
-  res.temperature.reference_c = fit_t ? t_ref : 0.0;
-  res.temperature.coefficient = Eigen::VectorXd::Zero(3);
-  res.temperature.coefficient_sigma = Eigen::VectorXd::Zero(3);
-  if (fit_t) {
-    res.temperature.coefficient = p.drift() * g;
-    res.temperature.coefficient_sigma = cov_k.diagonal().cwiseMax(0.0).cwiseSqrt() * g;
+  res->chi2 = chi2;
+  res->dof = static_cast<int>(kept.size()) - ps.solved;
+  res->residual_rms = std::sqrt(ss / static_cast<double>(kept.size()));
+  const double factor = covariance_factor(ps.options.covariance_scaling, chi2, res->dof);
+  res->covariance_scale = factor;
+  TemperatureTerms& t = res->temperature;
+  t.fitted = ps.fit_temperature;
+  t.reference_c = ps.fit_temperature ? ps.t_ref : 0.0;
+  t.coefficient = Eigen::VectorXd::Zero(3);
+  t.coefficient_sigma = Eigen::VectorXd::Zero(3);
+  if (ps.fit_temperature) {
+    t.coefficient = p.drift() * g;
+    t.coefficient_sigma = (cov_k * factor).diagonal().cwiseMax(0.0).cwiseSqrt() * g;
   }
+  return factor;
+}
 
-  // 6. Back to the readings' unit and to the reported parameters.
+// Back to the readings' unit (g the sphere's radius, `centre` its centre) and
+// to the reported parameters, from (b, c)'s covariance `cov_bc` (scaled).
+void report_parameters(const Params& p, double g, const Eigen::Vector3d& centre, const Mat9& cov_bc,
+                       GravityNormResult* res) {
   Vec9 unit;
   unit << g, g, g, 1.0 / g, 1.0 / g, 1.0 / g, 1.0 / g, 1.0 / g, 1.0 / g;
   // (b, C) as reported: the held entries of C follow the free ones.
   Mat9 e_jac = Mat9::Identity();
   e_jac.bottomRightCorner<6, 6>() = effective_jacobian(p);
-  res.covariance = unit.asDiagonal() * (e_jac * cov_n * e_jac.transpose()) * unit.asDiagonal();
+  res->covariance = unit.asDiagonal() * (e_jac * cov_bc * e_jac.transpose()) * unit.asDiagonal();
   Vec9 value;
   Mat9 gd;
   derived_with_jacobian(p, &value, &gd);
-  Vec9 dunit;
-  dunit << g, g, g, g, g, g, 1.0, 1.0, 1.0;
-  res.parameter_covariance =
-      dunit.asDiagonal() * (gd * cov_n * gd.transpose()) * dunit.asDiagonal();
-  const Vec9 dval = dunit.cwiseProduct(value);
-  const Vec9 dsig = res.parameter_covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
-  res.bias = dval.segment<3>(0) + frame.centre;
-  res.scale = dval.segment<3>(3);
-  res.skew = dval.segment<3>(6);
-  res.bias_sigma = dsig.segment<3>(0);
-  res.scale_sigma = dsig.segment<3>(3);
-  res.skew_sigma = dsig.segment<3>(6);
-  res.correction = p.C() / g;
+  Vec9 derived_unit;
+  derived_unit << g, g, g, g, g, g, 1.0, 1.0, 1.0;
+  res->parameter_covariance =
+      derived_unit.asDiagonal() * (gd * cov_bc * gd.transpose()) * derived_unit.asDiagonal();
+  const Vec9 derived_value = derived_unit.cwiseProduct(value);
+  const Vec9 derived_sigma = res->parameter_covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+  res->bias = derived_value.segment<3>(0) + centre;
+  res->scale = derived_value.segment<3>(3);
+  res->skew = derived_value.segment<3>(6);
+  res->bias_sigma = derived_sigma.segment<3>(0);
+  res->scale_sigma = derived_sigma.segment<3>(3);
+  res->skew_sigma = derived_sigma.segment<3>(6);
+  res->correction = p.C() / g;
   for (int k = 0; k < 6; ++k) {
-    res.correction_sigma(kCRow[k], kCCol[k]) =
-        std::sqrt(std::max(0.0, res.covariance(3 + k, 3 + k)));
+    res->correction_sigma(kCRow[k], kCCol[k]) =
+        std::sqrt(std::max(0.0, res->covariance(3 + k, 3 + k)));
   }
-
-  res.pose_residuals.resize(n);
-  res.pose_errors.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    res.pose_errors[i] = pose_error(p, r[i] - p.drift() * dt[i]);
-    res.pose_residuals[i] = res.pose_errors[i] / radial_sigma(p, obs[i], options.min_sigma);
-  }
-  res.dropped = std::move(dropped);
-  res.poses_used = used.size();
-  for (std::size_t i : used) res.samples_used += obs[i].samples;
-  res.misfit = tau;
-  res.held_out_norm_rms = held_out_rms(p, ruc, subset_dt(used), su, fit_t, &res.held_out_poses);
-  res.fixed = held_names(p.held);
+  res->fixed = held_names(p.held);
   for (std::size_t k = 0; k < 3; ++k) {
     const std::string name = kGravityNormParamNames[6 + k];
-    if (std::find(res.fixed.begin(), res.fixed.end(), name) == res.fixed.end()) continue;
-    res.skew[static_cast<Eigen::Index>(k)] = 0.0;
-    res.skew_sigma[static_cast<Eigen::Index>(k)] = 0.0;
+    if (std::find(res->fixed.begin(), res->fixed.end(), name) == res->fixed.end()) continue;
+    res->skew[static_cast<Eigen::Index>(k)] = 0.0;
+    res->skew_sigma[static_cast<Eigen::Index>(k)] = 0.0;
   }
+}
+
+// Every pose's norm error and z at p; the kept poses' count, samples and
+// held-out RMS.
+void report_poses(const PoseSet& ps, const Params& p, Selection sel,
+                  const std::vector<Eigen::Vector3d>& kept, const std::vector<double>& kept_sigmas,
+                  GravityNormResult* res) {
+  const std::size_t n = ps.size();
+  res->pose_residuals.resize(n);
+  res->pose_errors.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    res->pose_errors[i] = pose_error(p, ps.readings[i] - p.drift() * ps.dt[i]);
+    res->pose_residuals[i] = res->pose_errors[i] / radial_sigma(p, ps.obs[i], ps.options.min_sigma);
+  }
+  res->dropped = std::move(sel.dropped);
+  res->poses_used = sel.used.size();
+  for (std::size_t i : sel.used) res->samples_used += ps.obs[i].samples;
+  res->misfit = sel.misfit;
+  res->held_out_norm_rms = held_out_rms(p, kept, ps.subset_dt(sel.used), kept_sigmas,
+                                        ps.fit_temperature, &res->held_out_poses);
+}
+
+// The whole calibration, with `preset` skews held from the start (none: they
+// are held where the poses turn out not to determine them).
+Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
+                                    const GravityNormOptions& options,
+                                    GravityNormDiagnostics* diagnostics, Held preset) {
+  if (Status st = check_inputs(poses, options); !st.ok()) return st;
+  // Solve in the poses' own frame (centre and radius of their sphere), so
+  // neither the readings' unit nor their offset reaches the solver; g is that
+  // radius, and the centre is added back to the bias at the end.
+  std::vector<Eigen::Vector3d> means(poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) means[i] = poses[i].mean;
+  const ReadingFrame frame = reading_frame(means, 3);
+  PoseSet ps(poses, frame, options);
+  if (Status st = ps.prepare_temperature(); !st.ok()) return st;
+  GravityNormDiagnostics diag;
+  const auto fail = [&](Status st) -> Result<GravityNormResult> {
+    if (diagnostics != nullptr) *diagnostics = diag;
+    return st;
+  };
+  // Every pose at one temperature (asked for with kOn): no drift can be told
+  // from the bias, and the solver would be handed parameters with no
+  // gradient at all.
+  const std::vector<double>& dt = ps.dt;
+  if (ps.fit_temperature &&
+      std::all_of(dt.begin(), dt.end(), [&](double x) { return x == dt.front(); })) {
+    return fail(drift_undetermined({"k_x", "k_y", "k_z"}, &diag));
+  }
+  Params current = algebraic_start(ps);
+  if (Status st = check_determined(ps, preset, &current, &diag); !st.ok()) return fail(st);
+  ps.solved -= current.held.count();
+  const std::size_t min_poses = kGravityNormParams - static_cast<std::size_t>(current.held.count());
+  Selection sel;
+  if (Status st = robust_solve(ps, min_poses, &current, &sel, &diag); !st.ok()) return fail(st);
+  std::vector<double> kept_sigmas;
+  std::unique_ptr<Fit> fit;
+  if (Status st = final_solve(ps, current, &sel, &kept_sigmas, &fit, &diag); !st.ok()) {
+    return fail(st);
+  }
+  fit->p.settle();
+  make_diagonal_positive(&fit->p);
+  const Params& p = fit->p;
+
+  // Observability at the solution, with the poses actually used (their
+  // readings corrected for the fitted drift); the drift itself must be
+  // separable from the bias (temperatures not tied to the orientations).
+  const std::vector<Eigen::Vector3d> kept = ps.corrected(p, sel.used);
+  if (!diagnose(p, kept, ps.typical_sigma(p), options, true, &diag)) {
+    // The start may look better determined than the solution: hold there.
+    Params q = p;
+    if (preset.count() == 0 && p.held.count() == 0 &&
+        hold_undetermined_skews(kept, ps.typical_sigma(p), options, &q, &diag))
+      return calibrate(poses, options, diagnostics, q.held);
+    return fail(Status(StatusCode::kRankDeficient,
+                       "gravity-norm: the poses leave parameters undetermined"));
+  }
+  if (ps.fit_temperature) {
+    const std::vector<std::string> weak = undetermined_drift(ps, p, sel.used, kept, &diag);
+    if (!weak.empty()) return fail(drift_undetermined(weak, &diag));
+  }
+  Mat9 cov_bc;
+  Eigen::Matrix3d cov_k;
+  if (Status st = covariance_at(*fit, ps.fit_temperature, &cov_bc, &cov_k, &diag); !st.ok()) {
+    return fail(st);
+  }
+  GravityNormResult res;
+  const double factor = fit_statistics(ps, p, kept, kept_sigmas, frame.scale, cov_k, &res);
+  report_parameters(p, frame.scale, frame.centre, cov_bc * factor, &res);
+  report_poses(ps, p, std::move(sel), kept, kept_sigmas, &res);
   res.diagnostics = diag;
   if (diagnostics != nullptr) *diagnostics = diag;
   return res;
