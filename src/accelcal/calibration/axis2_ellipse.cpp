@@ -424,9 +424,16 @@ std::vector<double> studentised(const Params& p, const std::vector<Pose>& o,
   return out;
 }
 
-// True when the poses determine the five parameters at p; otherwise `message`
-// says what is undetermined and which table angles to add.
-//
+// What diagnose() judges, the worse of the fit's and the circle's: the arc the
+// poses span (from `first`), their distinct places on it, each parameter's
+// dilution and predicted relative σ, and the angles the message talks about.
+struct Geometry {
+  double spread = 0.0, first = 0.0;
+  std::size_t places = 0;
+  Vec5 dil, rel;
+  std::vector<double> where;
+};
+
 // The geometry is judged twice: at p with its angles phi, and at the circle
 // fitted to the same poses. On a short arc or two clusters the five-parameter
 // fit is free to bend into a wrong ellipse (a small one the poses wrap
@@ -434,8 +441,8 @@ std::vector<double> studentised(const Params& p, const std::vector<Pose>& o,
 // parameters for that, and for a real sensor (sensitivities within a few %,
 // axes within a few degrees of orthogonal) its angles are the true ones to a
 // few degrees, so the spread and dilution there are those of the truth.
-bool diagnose(const Params& p, const std::vector<Pose>& o, const std::vector<double>& phi,
-              std::string* message) {
+Geometry judge_geometry(const Params& p, const std::vector<Pose>& o,
+                        const std::vector<double>& phi) {
   // The σ one parameter would get, relative to the sensitivity (β: rad), from
   // a model's dilution and the poses' typical noise; what kMaxRelativeSigma
   // bounds after the fit, predicted so that hopeless poses are refused
@@ -450,78 +457,95 @@ bool diagnose(const Params& p, const std::vector<Pose>& o, const std::vector<dou
     rel.head<4>() /= std::sqrt(m.v[0] * m.v[2]);
     return rel;
   };
-  double first = 0.0;
-  double spread = spread_of(phi, &first);
-  std::size_t places = places_of(phi);
-  Vec5 dil = dilution(p, o, phi);
-  Vec5 rel = relative(p, dil);
-  std::vector<double> where = phi;  // the angles the message talks about
+  Geometry g;
+  g.spread = spread_of(phi, &g.first);
+  g.places = places_of(phi);
+  g.dil = dilution(p, o, phi);
+  g.rel = relative(p, g.dil);
+  g.where = phi;
   Params circle;
-  if (circle_start(o, &circle)) {
-    std::vector<double> phi_c(o.size());
-    for (std::size_t i = 0; i < o.size(); ++i) phi_c[i] = inverse_phi(circle, o[i], nullptr);
-    double first_c = 0.0;
-    const double spread_c = spread_of(phi_c, &first_c);
-    const Vec5 dil_c = dilution(circle, o, phi_c);
-    dil = dil.cwiseMax(dil_c);
-    rel = rel.cwiseMax(relative(circle, dil_c));
-    places = std::min(places, places_of(phi_c));
-    if (spread_c < spread) {
-      spread = spread_c;
-      first = first_c;
-    }
-    // The circle's angles survive a wrong ellipse; they are the convention's
-    // φ to within the axes' misalignment.
-    where = phi_c;
-  } else {
-    dil.setConstant(std::numeric_limits<double>::infinity());  // collinear poses
-    rel = dil;
+  if (!circle_start(o, &circle)) {
+    g.dil.setConstant(std::numeric_limits<double>::infinity());  // collinear poses
+    g.rel = g.dil;
+    return g;
   }
-  std::vector<int> order(kP);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return dil[a] > dil[b]; });
-  std::vector<int> weak;
-  // Name the parameters that carry the weak direction(s), not every one it
-  // leaks into.
-  const double cut = std::max(kMaxDilution, 0.01 * dil.maxCoeff());
-  for (int i : order) {
-    if (dil[i] > cut) weak.push_back(i);
+  std::vector<double> phi_c(o.size());
+  for (std::size_t i = 0; i < o.size(); ++i) phi_c[i] = inverse_phi(circle, o[i], nullptr);
+  double first_c = 0.0;
+  const double spread_c = spread_of(phi_c, &first_c);
+  const Vec5 dil_c = dilution(circle, o, phi_c);
+  g.dil = g.dil.cwiseMax(dil_c);
+  g.rel = g.rel.cwiseMax(relative(circle, dil_c));
+  g.places = std::min(g.places, places_of(phi_c));
+  if (spread_c < g.spread) {
+    g.spread = spread_c;
+    g.first = first_c;
   }
-  std::vector<int> noisy;
-  for (int i : order) {
-    if (!(rel[i] <= kMaxRelativeSigma)) noisy.push_back(i);
-  }
-  if (spread >= kMinSpread && places >= kMinPlaces && weak.empty() && noisy.empty()) return true;
+  // The circle's angles survive a wrong ellipse; they are the convention's
+  // φ to within the axes' misalignment.
+  g.where = phi_c;
+  return g;
+}
+
+// Why the geometry `g` does not determine the ellipse, naming the
+// parameters `weak` (undetermined) or else `noisy` or else the three worst.
+std::string undetermined_message(const Geometry& g, const std::vector<int>& order,
+                                 std::vector<int> weak, const std::vector<int>& noisy) {
   std::string tail = " or average longer per pose";
   if (weak.empty()) weak = noisy;
   if (weak.empty()) weak.assign(order.begin(), order.begin() + 3);
   char buf[240];
-  if (spread < kMinSpread) {
+  if (g.spread < kMinSpread) {
     std::snprintf(buf, sizeof buf,
                   "the poses span only %.0f deg of the circle (phi from %.0f to %.0f deg; at "
                   "least 90 needed, all round recommended)",
-                  spread * kDeg, first * kDeg, wrap_angle(first + spread) * kDeg);
+                  g.spread * kDeg, g.first * kDeg, wrap_angle(g.first + g.spread) * kDeg);
     tail.clear();
-  } else if (places < kMinPlaces) {
+  } else if (g.places < kMinPlaces) {
     std::snprintf(buf, sizeof buf,
                   "the poses sit at only %zu distinct places on the circle (poses within 15 deg "
                   "count once; 5 needed for the 5 parameters, 8 or more recommended)",
-                  places);
+                  g.places);
     tail.clear();
   } else if (!noisy.empty()) {
     std::snprintf(buf, sizeof buf,
                   "the poses are too noisy for the arc they cover: sigma would be about %.0f %% "
                   "of the sensitivity (at most %.0f %%, where the fit is still near linear)",
-                  100.0 * rel.maxCoeff(), 100.0 * kMaxRelativeSigma);
+                  100.0 * g.rel.maxCoeff(), 100.0 * kMaxRelativeSigma);
   } else {
     std::snprintf(buf, sizeof buf,
                   "the poses span %.0f deg but do not determine the ellipse (badly spread "
                   "around the circle)",
-                  spread * kDeg);
+                  g.spread * kDeg);
     tail.clear();
   }
-  *message = std::string("axis2-ellipse: ") + buf + "; undetermined: " + join_names(weak) +
-             "; add poses at phi = " + join_angles(suggested_angles(where, 3)) + tail;
+  return std::string("axis2-ellipse: ") + buf + "; undetermined: " + join_names(weak) +
+         "; add poses at phi = " + join_angles(suggested_angles(g.where, 3)) + tail;
+}
+
+// True when the poses determine the five parameters at p (judge_geometry());
+// otherwise `message` says what is undetermined and which table angles to add.
+bool diagnose(const Params& p, const std::vector<Pose>& o, const std::vector<double>& phi,
+              std::string* message) {
+  const Geometry g = judge_geometry(p, o, phi);
+  std::vector<int> order(kP);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return g.dil[a] > g.dil[b]; });
+  std::vector<int> weak;
+  // Name the parameters that carry the weak direction(s), not every one it
+  // leaks into.
+  const double cut = std::max(kMaxDilution, 0.01 * g.dil.maxCoeff());
+  for (int i : order) {
+    if (g.dil[i] > cut) weak.push_back(i);
+  }
+  std::vector<int> noisy;
+  for (int i : order) {
+    if (!(g.rel[i] <= kMaxRelativeSigma)) noisy.push_back(i);
+  }
+  if (g.spread >= kMinSpread && g.places >= kMinPlaces && weak.empty() && noisy.empty()) {
+    return true;
+  }
+  *message = undetermined_message(g, order, std::move(weak), noisy);
   return false;
 }
 
@@ -622,30 +646,308 @@ std::vector<double> subset(const std::vector<double>& v, const std::vector<std::
   return out;
 }
 
+// A refusal: its status and what to tell the user (empty: the status'
+// message); an ok status to go on.
+struct Refusal {
+  Status status;
+  std::string why;
+  bool refused() const { return !status.ok(); }
+};
+
+Refusal check_inputs(const std::vector<Axis2PoseObservation>& poses,
+                     const Axis2EllipseOptions& options) {
+  if (!(options.outlier_k > 0.0) || !(options.huber_k > 0.0) || !(options.min_sigma > 0.0) ||
+      !std::isfinite(options.min_sigma) || !(options.max_iterations > 0)) {
+    return {Status(StatusCode::kInvalidArgument, "axis2-ellipse: options out of domain"), {}};
+  }
+  for (const Axis2PoseObservation& o : poses) {
+    if (!std::isfinite(o.x) || !std::isfinite(o.z)) {
+      return {Status(StatusCode::kInvalidArgument, "axis2-ellipse: non-finite pose reading"), {}};
+    }
+    if (!std::isfinite(o.x_sigma) || !std::isfinite(o.z_sigma) || o.x_sigma < 0.0 ||
+        o.z_sigma < 0.0) {
+      return {Status(StatusCode::kInvalidArgument, "axis2-ellipse: negative or non-finite sigma"),
+              {}};
+    }
+  }
+  return {};
+}
+
+// Too few poses for a conic: say so, with angles from a circle through the
+// poses when there are enough for one.
+Refusal too_few_poses(const std::vector<Pose>& raw) {
+  const std::size_t n = raw.size();
+  std::vector<int> add = {0, 90, 180, -90};
+  Params c;
+  if (circle_start(raw, &c)) {
+    std::vector<double> phi(n);
+    for (std::size_t i = 0; i < n; ++i) phi[i] = inverse_phi(c, raw[i], nullptr);
+    add = suggested_angles(phi, static_cast<int>(std::max<std::size_t>(kMinPoses - n, 3)));
+  }
+  return {Status(StatusCode::kRankDeficient,
+                 "axis2-ellipse: fewer than 5 poses (5 needed, 8 or more recommended)"),
+          "axis2-ellipse: " + std::to_string(n) +
+              " poses: at least 5 are needed for the 5 parameters (8 or more around the "
+              "circle recommended); undetermined: a_x, b_x, a_z, b_z, beta; add poses at "
+              "phi = " +
+              join_angles(add)};
+}
+
+Refusal undetermined(std::string why) {
+  return {
+      Status(StatusCode::kRankDeficient, "axis2-ellipse: the poses leave parameters undetermined"),
+      std::move(why)};
+}
+
+// A solver that wanders off usually does so because the poses do not hold
+// the ellipse (the checks at the start are on its estimate); say so then.
+Refusal no_convergence(const Fit& f, const std::vector<Pose>& os) {
+  std::string why;
+  if (!diagnose(f.p, os, f.phi, &why)) return undetermined(std::move(why));
+  return {Status(StatusCode::kNotConverged, "axis2-ellipse: no convergence"), {}};
+}
+
+// The solve's state: the poses in the solver's unit (the sensitivity), each
+// pose's table angle, the parameters, and the poses kept and dropped.
+struct SolveState {
+  std::vector<Pose> o;
+  std::vector<double> phi;
+  double unit = 1.0;
+  Params current;
+  bool robust_start = false;
+  std::vector<std::size_t> used, dropped;
+
+  // The signed distances at p of the poses `idx`, their angles updated first.
+  std::vector<double> distances(const Params& p, const std::vector<std::size_t>& idx) {
+    std::vector<double> z(idx.size());
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      phi[idx[k]] = nearest_phi(p, o[idx[k]], phi[idx[k]]);
+      z[k] = signed_distance(p, o[idx[k]], phi[idx[k]]);
+    }
+    return z;
+  }
+};
+
+// A pose that moved drags the algebraic fit; when the start leaves a pose
+// far off (or the median itself is well above the ~0.7 of Gaussian
+// residuals), a start from 5-pose subsets is tried as well.
+void try_robust_start(const Axis2EllipseOptions& options, SolveState* s) {
+  const std::size_t n = s->o.size();
+  if (n < kLmedsMinPoses) return;
+  std::vector<double> z(n);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    z[i] = signed_distance(s->current, s->o[i], s->phi[i]);
+    worst = std::max(worst, std::abs(z[i]));
+  }
+  const double med = median_abs(z);
+  Params alt;
+  double alt_score = 0.0;
+  if ((med > 2.0 || worst > options.outlier_k * std::max(1.0, 1.4826 * med)) &&
+      lmeds_start(s->o, &alt, &alt_score) && alt_score < trimmed_score(s->current, s->o)) {
+    s->current = alt;
+    s->robust_start = true;
+    for (std::size_t i = 0; i < n; ++i) s->phi[i] = nearest_phi(s->current, s->o[i], s->phi[i]);
+  }
+}
+
+// The start: the algebraic conic (a circle when that is not an ellipse), in
+// the solver's unit, so every parameter is O(1) in any reading unit.
+Refusal algebraic_start(const std::vector<Pose>& raw, const Axis2EllipseOptions& options,
+                        SolveState* s) {
+  Params& p = s->current;
+  if (!conic_start(raw, &p) && !circle_start(raw, &p)) {
+    return undetermined(
+        "axis2-ellipse: the poses are collinear or coincide; undetermined: a_x, b_x, a_z, b_z, "
+        "beta; add poses at phi = 0, 90, 180, -90 deg");
+  }
+  s->unit = std::sqrt(p.v[0] * p.v[2]);
+  s->o = raw;
+  for (Pose& q : s->o) {
+    q.x /= s->unit;
+    q.z /= s->unit;
+    q.sx /= s->unit;
+    q.sz /= s->unit;
+  }
+  for (int k : {0, 1, 2, 3}) p.v[static_cast<std::size_t>(k)] /= s->unit;
+  s->phi.resize(raw.size());
+  for (std::size_t i = 0; i < raw.size(); ++i) s->phi[i] = nearest_phi(p, s->o[i], 0.0);
+  std::string why;
+  if (!diagnose(p, s->o, s->phi, &why)) return undetermined(std::move(why));
+  try_robust_start(options, s);
+  return {};
+}
+
+// Robust solve on all poses: Huber (convex) from the algebraic start, then
+// Cauchy (which all but ignores a pose far off); drop the poses that stay far
+// off and repeat.
+Refusal robust_solve(const Axis2EllipseOptions& options, SolveState* s) {
+  const std::size_t n = s->o.size();
+  s->used.resize(n);
+  std::iota(s->used.begin(), s->used.end(), std::size_t{0});
+  if (!s->robust_start) {  // (from a robust start, Huber on all poses would drag it back)
+    std::unique_ptr<Fit> f =
+        solve(s->current, s->o, s->phi, Loss::kHuber, 1.0, options.max_iterations);
+    if (f->converged) {
+      s->current = f->p;
+      s->phi = f->phi;
+    }
+  }
+  std::vector<std::size_t>& used = s->used;
+  for (int round = 0; round < 5; ++round) {
+    const std::vector<Pose> kept = subset(s->o, used);
+    std::unique_ptr<Fit> f = solve(s->current, kept, subset(s->phi, used), Loss::kCauchy,
+                                   kCauchyScale, options.max_iterations);
+    if (!f->converged) return no_convergence(*f, kept);
+    s->current = f->p;
+    for (std::size_t k = 0; k < used.size(); ++k) s->phi[used[k]] = f->phi[k];
+    const std::vector<double> d = s->distances(s->current, used);  // (updates phi first)
+    const std::vector<double> z = studentised(s->current, kept, subset(s->phi, used), d);
+    // (Studentised residuals need no correction for the parameters fitted.)
+    const double scatter = used.size() > kMinPoses ? robust_scatter(z, 0) : 1.0;
+    std::vector<std::size_t> keep;
+    for (std::size_t k = 0; k < used.size(); ++k) {
+      (std::abs(z[k]) > options.outlier_k * scatter ? s->dropped : keep).push_back(used[k]);
+    }
+    if (keep.size() == used.size()) break;
+    used = std::move(keep);
+    if (used.size() < kMinPoses) break;
+  }
+  std::sort(s->dropped.begin(), s->dropped.end());
+  if (3 * s->dropped.size() > n) {
+    return {Status(StatusCode::kNotConverged,
+                   "axis2-ellipse: more than a third of the poses are outliers"),
+            "axis2-ellipse: " + std::to_string(s->dropped.size()) + " of " + std::to_string(n) +
+                " poses are inconsistent with the rest (not one sensor on one ellipse, or "
+                "the sensor moved within the poses)"};
+  }
+  if (used.size() < kMinPoses) {
+    return {Status(StatusCode::kRankDeficient,
+                   "axis2-ellipse: fewer than 5 poses left after dropping outliers"),
+            {}};
+  }
+  return {};
+}
+
+// Final solve on the kept poses, Huber loss at huber_k · scatter (quadratic
+// for every pose that fits, so the covariance is the plain one), and the
+// observability at the solution with the poses actually used.
+Refusal final_solve(const Axis2EllipseOptions& options, SolveState* s, std::unique_ptr<Fit>* fit) {
+  const std::vector<std::size_t>& used = s->used;
+  const std::vector<Pose> kept = subset(s->o, used);
+  const std::vector<double> d = s->distances(s->current, used);
+  const double scatter =
+      used.size() > kMinPoses
+          ? robust_scatter(studentised(s->current, kept, subset(s->phi, used), d), 0)
+          : 1.0;
+  *fit = solve(s->current, kept, subset(s->phi, used), Loss::kHuber, options.huber_k * scatter,
+               options.max_iterations);
+  if (!(*fit)->converged) return no_convergence(**fit, kept);
+  std::string why;
+  if (!diagnose((*fit)->p, kept, (*fit)->phi, &why)) return undetermined(std::move(why));
+  return {};
+}
+
+// Covariance of the five, the φ_i marginalised: the 5×5 block of the inverse
+// of the full JᵀJ (dense SVD; the problem is small).
+Refusal covariance_of(const Fit& fit, Mat5* cov_params) {
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.num_threads = 1;
+  ceres::Covariance cov(co);
+  const double* pb = fit.p.v.data();
+  std::vector<std::pair<const double*, const double*>> blocks = {{pb, pb}};
+  if (!cov.Compute(blocks, fit.problem.get())) {
+    return {Status(StatusCode::kRankDeficient, "axis2-ellipse: the covariance is singular"), {}};
+  }
+  Eigen::Matrix<double, 5, 5, Eigen::RowMajor> rm;
+  if (!cov.GetCovarianceBlock(pb, pb, rm.data())) {
+    return {Status(StatusCode::kInternal, "axis2-ellipse: covariance block missing"), {}};
+  }
+  *cov_params = rm;
+  return {};
+}
+
+// The result at the fit, back in the convention's branch (the covariance was
+// computed at the Problem's own values; a flip only changes signs of
+// correlations) and in the readings' unit, the frame's centre added back.
+Axis2EllipseResult assemble(const Fit& fit, Mat5 cov_params, const Axis2EllipseOptions& options,
+                            const ReadingFrame& frame, SolveState* s) {
+  Params p = fit.p;
+  std::vector<double> phi_used = fit.phi;
+  Vec5 sign;
+  canonicalise(&p, &phi_used, &sign);
+  cov_params = sign.asDiagonal() * cov_params * sign.asDiagonal();
+  const std::vector<std::size_t>& used = s->used;
+  for (std::size_t k = 0; k < used.size(); ++k) s->phi[used[k]] = phi_used[k];
+
+  Axis2EllipseResult res;
+  const std::size_t n = s->o.size();
+  const std::vector<Pose>& o = s->o;
+  double chi2 = 0.0, ss = 0.0;
+  res.phi.resize(n);
+  res.pose_residuals.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    res.phi[i] = nearest_phi(p, o[i], s->phi[i]);
+    res.pose_residuals[i] = signed_distance(p, o[i], res.phi[i]);
+  }
+  for (std::size_t i : used) {
+    chi2 += res.pose_residuals[i] * res.pose_residuals[i];
+    double r[2], dr[2];
+    pose_residual(p, o[i], res.phi[i], r, dr);
+    ss += (r[0] * o[i].sx) * (r[0] * o[i].sx) + (r[1] * o[i].sz) * (r[1] * o[i].sz);
+  }
+  const double unit = s->unit;
+  res.chi2 = chi2;
+  res.dof = static_cast<int>(used.size()) - kP;  // 2·poses − 5 − poses
+  res.residual_rms = unit * std::sqrt(ss / static_cast<double>(used.size()));
+  res.covariance_scale = covariance_factor(options.covariance_scaling, chi2, res.dof);
+  Vec5 to_unit;
+  to_unit << unit, unit, unit, unit, 1.0;
+  res.covariance =
+      res.covariance_scale * (to_unit.asDiagonal() * cov_params * to_unit.asDiagonal());
+  const Vec5 sd = res.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+  res.params = {unit * p.v[0], unit * p.v[1] + frame.centre.x(), 0.0,
+                unit * p.v[2], unit * p.v[3] + frame.centre.z(), p.v[4]};
+  res.sigma = {sd[0], sd[1], 0.0, sd[2], sd[3], sd[4]};
+  return res;
+}
+
+// Precision: σ relative to the sensitivity (and β's in rad) within
+// kMaxRelativeSigma, or the linearised covariance is not to be trusted.
+Refusal check_precision(const Axis2EllipseResult& res, const std::vector<std::size_t>& used) {
+  const Vec5 sd = res.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+  const double size = std::sqrt(res.params.a_x * res.params.a_z);
+  Vec5 rel;
+  rel << sd[0] / res.params.a_x, sd[1] / size, sd[2] / res.params.a_z, sd[3] / size, sd[4];
+  std::vector<int> weak;
+  for (int k = 0; k < kP; ++k) {
+    if (!(rel[k] <= kMaxRelativeSigma)) weak.push_back(k);
+  }
+  if (weak.empty()) return {};
+  std::vector<double> phi_used = subset(res.phi, used);
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "axis2-ellipse: the poses determine the ellipse only to %.1f %% of the "
+                "sensitivity (more than %.0f %%: too noisy for the arc they cover, the "
+                "uncertainty itself would be unreliable)",
+                100.0 * rel.maxCoeff(), 100.0 * kMaxRelativeSigma);
+  return {Status(StatusCode::kRankDeficient,
+                 "axis2-ellipse: the poses determine the parameters too poorly"),
+          std::string(buf) + "; undetermined: " + join_names(weak) + "; add poses at phi = " +
+              join_angles(suggested_angles(phi_used, 3)) + " or average longer per pose"};
+}
+
 }  // namespace
 
 Result<Axis2EllipseResult> calibrate_axis2_ellipse(const std::vector<Axis2PoseObservation>& poses,
                                                    const Axis2EllipseOptions& options,
                                                    std::string* refusal) {
-  const auto fail = [&](Status st, const std::string& why) -> Result<Axis2EllipseResult> {
-    if (refusal != nullptr) *refusal = why.empty() ? std::string(st.message()) : why;
-    return st;
+  const auto fail = [&](const Refusal& r) -> Result<Axis2EllipseResult> {
+    if (refusal != nullptr) *refusal = r.why.empty() ? std::string(r.status.message()) : r.why;
+    return r.status;
   };
-  if (!(options.outlier_k > 0.0) || !(options.huber_k > 0.0) || !(options.min_sigma > 0.0) ||
-      !std::isfinite(options.min_sigma) || !(options.max_iterations > 0)) {
-    return fail(Status(StatusCode::kInvalidArgument, "axis2-ellipse: options out of domain"), {});
-  }
-  for (const Axis2PoseObservation& o : poses) {
-    if (!std::isfinite(o.x) || !std::isfinite(o.z)) {
-      return fail(Status(StatusCode::kInvalidArgument, "axis2-ellipse: non-finite pose reading"),
-                  {});
-    }
-    if (!std::isfinite(o.x_sigma) || !std::isfinite(o.z_sigma) || o.x_sigma < 0.0 ||
-        o.z_sigma < 0.0) {
-      return fail(
-          Status(StatusCode::kInvalidArgument, "axis2-ellipse: negative or non-finite sigma"), {});
-    }
-  }
+  if (Refusal r = check_inputs(poses, options); r.refused()) return fail(r);
   const std::size_t n = poses.size();
   // Centred on the poses' circle, so no offset of the readings reaches the
   // algebraic fit; the centre goes back into b_x, b_z at the end.
@@ -658,244 +960,19 @@ Result<Axis2EllipseResult> calibrate_axis2_ellipse(const std::vector<Axis2PoseOb
     raw[i] = {poses[i].x - frame.centre.x(), poses[i].z - frame.centre.z(),
               std::max(floor, poses[i].x_sigma), std::max(floor, poses[i].z_sigma)};
   }
-
-  // 0. Too few poses for a conic: say so, with angles from a circle through
-  // the poses when there are enough for one.
-  if (n < kMinPoses) {
-    std::vector<int> add = {0, 90, 180, -90};
-    Params c;
-    if (circle_start(raw, &c)) {
-      std::vector<double> phi(n);
-      for (std::size_t i = 0; i < n; ++i) phi[i] = inverse_phi(c, raw[i], nullptr);
-      add = suggested_angles(phi, static_cast<int>(std::max<std::size_t>(kMinPoses - n, 3)));
-    }
-    return fail(Status(StatusCode::kRankDeficient,
-                       "axis2-ellipse: fewer than 5 poses (5 needed, 8 or more recommended)"),
-                "axis2-ellipse: " + std::to_string(n) +
-                    " poses: at least 5 are needed for the 5 parameters (8 or more around the "
-                    "circle recommended); undetermined: a_x, b_x, a_z, b_z, beta; add poses at "
-                    "phi = " +
-                    join_angles(add));
-  }
-
-  // 1. Start: the algebraic conic (a circle when that is not an ellipse).
-  Params start;
-  if (!conic_start(raw, &start) && !circle_start(raw, &start)) {
-    return fail(Status(StatusCode::kRankDeficient,
-                       "axis2-ellipse: the poses leave parameters undetermined"),
-                "axis2-ellipse: the poses are collinear or coincide; undetermined: a_x, b_x, "
-                "a_z, b_z, beta; add poses at phi = 0, 90, 180, -90 deg");
-  }
-  // The solver's unit: the sensitivity, so every parameter is O(1) in any
-  // reading unit.
-  const double unit = std::sqrt(start.v[0] * start.v[2]);
-  std::vector<Pose> o(raw);
-  for (Pose& q : o) {
-    q.x /= unit;
-    q.z /= unit;
-    q.sx /= unit;
-    q.sz /= unit;
-  }
-  for (int k : {0, 1, 2, 3}) start.v[static_cast<std::size_t>(k)] /= unit;
-  std::vector<double> phi(n);
-  for (std::size_t i = 0; i < n; ++i) phi[i] = nearest_phi(start, o[i], 0.0);
-  std::string why;
-  if (!diagnose(start, o, phi, &why)) {
-    return fail(Status(StatusCode::kRankDeficient,
-                       "axis2-ellipse: the poses leave parameters undetermined"),
-                why);
-  }
-  // A pose that moved drags the algebraic fit; when the start leaves a pose
-  // far off (or the median itself is well above the ~0.7 of Gaussian
-  // residuals), a start from 5-pose subsets is tried as well.
-  bool robust_start = false;
-  if (n >= kLmedsMinPoses) {
-    std::vector<double> z(n);
-    double worst = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      z[i] = signed_distance(start, o[i], phi[i]);
-      worst = std::max(worst, std::abs(z[i]));
-    }
-    const double med = median_abs(z);
-    Params alt;
-    double alt_score = 0.0;
-    if ((med > 2.0 || worst > options.outlier_k * std::max(1.0, 1.4826 * med)) &&
-        lmeds_start(o, &alt, &alt_score) && alt_score < trimmed_score(start, o)) {
-      start = alt;
-      robust_start = true;
-      for (std::size_t i = 0; i < n; ++i) phi[i] = nearest_phi(start, o[i], phi[i]);
-    }
-  }
-
-  // A solver that wanders off usually does so because the poses do not hold
-  // the ellipse (the checks at the start are on its estimate); say so then.
-  const auto no_convergence = [&](const Fit& f, const std::vector<Pose>& os) {
-    std::string diag;
-    if (!diagnose(f.p, os, f.phi, &diag)) {
-      return fail(Status(StatusCode::kRankDeficient,
-                         "axis2-ellipse: the poses leave parameters undetermined"),
-                  diag);
-    }
-    return fail(Status(StatusCode::kNotConverged, "axis2-ellipse: no convergence"), {});
-  };
-
-  // 2. Robust solve on all poses: Huber (convex) from the algebraic start,
-  // then Cauchy (which all but ignores a pose far off); drop the poses that
-  // stay far off and repeat.
-  std::vector<std::size_t> used(n);
-  std::iota(used.begin(), used.end(), std::size_t{0});
-  Params current = start;
-  if (!robust_start) {  // (from a robust start, Huber on all poses would drag it back)
-    std::unique_ptr<Fit> f = solve(current, o, phi, Loss::kHuber, 1.0, options.max_iterations);
-    if (f->converged) {
-      current = f->p;
-      phi = f->phi;
-    }
-  }
-  const auto distances = [&](const Params& p, const std::vector<std::size_t>& idx) {
-    std::vector<double> z(idx.size());
-    for (std::size_t k = 0; k < idx.size(); ++k) {
-      phi[idx[k]] = nearest_phi(p, o[idx[k]], phi[idx[k]]);
-      z[k] = signed_distance(p, o[idx[k]], phi[idx[k]]);
-    }
-    return z;
-  };
-  std::vector<std::size_t> dropped;
-  for (int round = 0; round < 5; ++round) {
-    std::unique_ptr<Fit> f = solve(current, subset(o, used), subset(phi, used), Loss::kCauchy,
-                                   kCauchyScale, options.max_iterations);
-    if (!f->converged) return no_convergence(*f, subset(o, used));
-    current = f->p;
-    for (std::size_t k = 0; k < used.size(); ++k) phi[used[k]] = f->phi[k];
-    const std::vector<double> d = distances(current, used);  // (updates phi first)
-    const std::vector<double> z = studentised(current, subset(o, used), subset(phi, used), d);
-    // (Studentised residuals need no correction for the parameters fitted.)
-    const double scatter = used.size() > kMinPoses ? robust_scatter(z, 0) : 1.0;
-    std::vector<std::size_t> keep;
-    for (std::size_t k = 0; k < used.size(); ++k) {
-      (std::abs(z[k]) > options.outlier_k * scatter ? dropped : keep).push_back(used[k]);
-    }
-    if (keep.size() == used.size()) break;
-    used = std::move(keep);
-    if (used.size() < kMinPoses) break;
-  }
-  std::sort(dropped.begin(), dropped.end());
-  if (3 * dropped.size() > n) {
-    return fail(Status(StatusCode::kNotConverged,
-                       "axis2-ellipse: more than a third of the poses are outliers"),
-                "axis2-ellipse: " + std::to_string(dropped.size()) + " of " + std::to_string(n) +
-                    " poses are inconsistent with the rest (not one sensor on one ellipse, or "
-                    "the sensor moved within the poses)");
-  }
-  if (used.size() < kMinPoses) {
-    return fail(Status(StatusCode::kRankDeficient,
-                       "axis2-ellipse: fewer than 5 poses left after dropping outliers"),
-                {});
-  }
-
-  // 3. Final solve on the kept poses, Huber loss at huber_k · scatter
-  // (quadratic for every pose that fits, so the covariance is the plain one).
-  const std::vector<Pose> ou = subset(o, used);
-  const std::vector<double> d = distances(current, used);
-  const double scatter = used.size() > kMinPoses
-                             ? robust_scatter(studentised(current, ou, subset(phi, used), d), 0)
-                             : 1.0;
-  std::unique_ptr<Fit> fit = solve(current, ou, subset(phi, used), Loss::kHuber,
-                                   options.huber_k * scatter, options.max_iterations);
-  if (!fit->converged) return no_convergence(*fit, ou);
-
-  // 4. Observability at the solution, with the poses actually used.
-  if (!diagnose(fit->p, ou, fit->phi, &why)) {
-    return fail(Status(StatusCode::kRankDeficient,
-                       "axis2-ellipse: the poses leave parameters undetermined"),
-                why);
-  }
-
-  // 5. Covariance of the five, the φ_i marginalised: the 5×5 block of the
-  // inverse of the full JᵀJ (dense SVD; the problem is small).
-  Mat5 cov_n;
-  {
-    ceres::Covariance::Options co;
-    co.algorithm_type = ceres::DENSE_SVD;
-    co.num_threads = 1;
-    ceres::Covariance cov(co);
-    const double* pb = fit->p.v.data();
-    std::vector<std::pair<const double*, const double*>> blocks = {{pb, pb}};
-    if (!cov.Compute(blocks, fit->problem.get())) {
-      return fail(Status(StatusCode::kRankDeficient, "axis2-ellipse: the covariance is singular"),
-                  {});
-    }
-    Eigen::Matrix<double, 5, 5, Eigen::RowMajor> rm;
-    if (!cov.GetCovarianceBlock(pb, pb, rm.data())) {
-      return fail(Status(StatusCode::kInternal, "axis2-ellipse: covariance block missing"), {});
-    }
-    cov_n = rm;
-  }
-  // Back to the convention's branch (the covariance was computed at the
-  // Problem's own values; a flip only changes signs of correlations).
-  Params p = fit->p;
-  std::vector<double> phi_used = fit->phi;
-  {
-    Vec5 sign;
-    canonicalise(&p, &phi_used, &sign);
-    cov_n = sign.asDiagonal() * cov_n * sign.asDiagonal();
-  }
-  for (std::size_t k = 0; k < used.size(); ++k) phi[used[k]] = phi_used[k];
-
-  Axis2EllipseResult res;
-  double chi2 = 0.0, ss = 0.0;
-  res.phi.resize(n);
-  res.pose_residuals.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    res.phi[i] = nearest_phi(p, o[i], phi[i]);
-    res.pose_residuals[i] = signed_distance(p, o[i], res.phi[i]);
-  }
-  for (std::size_t i : used) {
-    chi2 += res.pose_residuals[i] * res.pose_residuals[i];
-    double r[2], dr[2];
-    pose_residual(p, o[i], res.phi[i], r, dr);
-    ss += (r[0] * o[i].sx) * (r[0] * o[i].sx) + (r[1] * o[i].sz) * (r[1] * o[i].sz);
-  }
-  res.chi2 = chi2;
-  res.dof = static_cast<int>(used.size()) - kP;  // 2·poses − 5 − poses
-  res.residual_rms = unit * std::sqrt(ss / static_cast<double>(used.size()));
-  res.covariance_scale = covariance_factor(options.covariance_scaling, chi2, res.dof);
-  Vec5 to_unit;
-  to_unit << unit, unit, unit, unit, 1.0;
-  res.covariance = res.covariance_scale * (to_unit.asDiagonal() * cov_n * to_unit.asDiagonal());
-  const Vec5 sd = res.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
-  res.params = {unit * p.v[0], unit * p.v[1] + frame.centre.x(), 0.0,
-                unit * p.v[2], unit * p.v[3] + frame.centre.z(), p.v[4]};
-  res.sigma = {sd[0], sd[1], 0.0, sd[2], sd[3], sd[4]};
-
-  // 6. Precision: σ relative to the sensitivity (and β's in rad) within
-  // kMaxRelativeSigma, or the linearised covariance is not to be trusted.
-  {
-    const double size = std::sqrt(res.params.a_x * res.params.a_z);
-    Vec5 rel;
-    rel << sd[0] / res.params.a_x, sd[1] / size, sd[2] / res.params.a_z, sd[3] / size, sd[4];
-    std::vector<int> weak;
-    for (int k = 0; k < kP; ++k) {
-      if (!(rel[k] <= kMaxRelativeSigma)) weak.push_back(k);
-    }
-    if (!weak.empty()) {
-      std::vector<double> phi_u = subset(res.phi, used);
-      char buf[200];
-      std::snprintf(buf, sizeof buf,
-                    "axis2-ellipse: the poses determine the ellipse only to %.1f %% of the "
-                    "sensitivity (more than %.0f %%: too noisy for the arc they cover, the "
-                    "uncertainty itself would be unreliable)",
-                    100.0 * rel.maxCoeff(), 100.0 * kMaxRelativeSigma);
-      return fail(Status(StatusCode::kRankDeficient,
-                         "axis2-ellipse: the poses determine the parameters too poorly"),
-                  std::string(buf) + "; undetermined: " + join_names(weak) +
-                      "; add poses at phi = " + join_angles(suggested_angles(phi_u, 3)) +
-                      " or average longer per pose");
-    }
-  }
-  res.dropped = std::move(dropped);
-  res.poses_used = used.size();
-  for (std::size_t i : used) res.samples_used += poses[i].samples;
+  if (n < kMinPoses) return fail(too_few_poses(raw));
+  SolveState s;
+  if (Refusal r = algebraic_start(raw, options, &s); r.refused()) return fail(r);
+  if (Refusal r = robust_solve(options, &s); r.refused()) return fail(r);
+  std::unique_ptr<Fit> fit;
+  if (Refusal r = final_solve(options, &s, &fit); r.refused()) return fail(r);
+  Mat5 cov_params;
+  if (Refusal r = covariance_of(*fit, &cov_params); r.refused()) return fail(r);
+  Axis2EllipseResult res = assemble(*fit, cov_params, options, frame, &s);
+  if (Refusal r = check_precision(res, s.used); r.refused()) return fail(r);
+  res.dropped = std::move(s.dropped);
+  res.poses_used = s.used.size();
+  for (std::size_t i : s.used) res.samples_used += poses[i].samples;
   if (refusal != nullptr) refusal->clear();
   return res;
 }
