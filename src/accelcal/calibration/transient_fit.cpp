@@ -320,6 +320,183 @@ Result<TransientFit> no_oscillation(const Eigen::MatrixXd& x, double clip_k, Tra
   return fit;
 }
 
+Status check_inputs(const Eigen::Ref<const Eigen::VectorXd>& t,
+                    const Eigen::Ref<const Eigen::MatrixXd>& readings,
+                    const TransientFitOptions& options) {
+  const Eigen::Index n = t.size();
+  const Eigen::Index k = readings.cols();
+  if (n < 10) return Status(StatusCode::kInvalidArgument, "fit_transient: fewer than 10 samples");
+  if (readings.rows() != n || k < 1) {
+    return Status(StatusCode::kInvalidArgument, "fit_transient: readings do not match times");
+  }
+  if (!t.allFinite() || !readings.allFinite()) {
+    return Status(StatusCode::kInvalidArgument, "fit_transient: non-finite value");
+  }
+  for (Eigen::Index i = 1; i < n; ++i) {
+    if (t[i] < t[i - 1])
+      return Status(StatusCode::kInvalidArgument, "fit_transient: time went backwards");
+  }
+  if (!(t[n - 1] > t[0])) {
+    return Status(StatusCode::kInvalidArgument, "fit_transient: all samples at one time");
+  }
+  const bool limits_ok =
+      std::all_of(options.max_residual_rms.begin(), options.max_residual_rms.end(),
+                  [](double v) { return v > 0.0; });
+  if (!(options.max_iterations > 0) || !(options.robust_clip_k > 0.0) || !limits_ok) {
+    return Status(StatusCode::kInvalidArgument, "fit_transient: options out of domain");
+  }
+  return Status::Ok();
+}
+
+// The readings as the fit sees them: each axis centred on its tail median
+// (where the swing has decayed most: keeps the sums well conditioned and the
+// spectrum free of a big DC term), and divided by their RMS, so that the fit
+// (Ceres' tolerances among it) is the same in any unit and offset; results
+// are mapped back.
+struct Centred {
+  Eigen::RowVectorXd base;
+  double unit = 1.0;
+  Eigen::MatrixXd x;
+  double rss_const = 0.0;  // the residual sum of squares of a constant per axis
+};
+
+Centred centre(const Eigen::MatrixXd& x) {
+  const Eigen::Index n = x.rows();
+  const Eigen::Index k = x.cols();
+  Centred c;
+  c.base.resize(k);
+  const Eigen::Index tail = std::max<Eigen::Index>(n / 4, 5);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    const auto seg = x.col(a).tail(tail);
+    c.base[a] = median(std::vector<double>(seg.data(), seg.data() + seg.size()));
+  }
+  c.x = x.rowwise() - c.base;
+  double unit = std::sqrt(c.x.squaredNorm() / static_cast<double>(c.x.size()));
+  if (!(unit > 0.0) || !std::isfinite(unit)) unit = 1.0;
+  c.x /= unit;
+  c.unit = unit;
+  for (Eigen::Index a = 0; a < k; ++a) {
+    c.rss_const += (c.x.col(a).array() - c.x.col(a).mean()).square().sum();
+  }
+  return c;
+}
+
+// Starts at the frequencies `cands`, each scanned in damping and refined,
+// sorted by cost. A candidate whose scan leaves three times the caller's
+// limit is not refined: refining moves a start's residual by far less.
+// `any_scanned`: some scan had a finite cost.
+std::vector<VpResult> candidate_starts(const VarPro& vp, const std::vector<double>& cands,
+                                       double bin_width, double span, double unit,
+                                       const TransientFitOptions& options, bool* any_scanned) {
+  std::vector<VpResult> starts;
+  *any_scanned = false;
+  for (double w : cands) {
+    VpResult r = scan_damping(vp, w, span);
+    if (!std::isfinite(r.cost)) continue;
+    *any_scanned = true;
+    if (beyond_limits(vp, r, unit, options.max_residual_rms, 3.0)) continue;
+    r = refine_candidate(vp, std::move(r), bin_width, span);
+    if (std::isfinite(r.cost)) starts.push_back(std::move(r));
+  }
+  std::sort(starts.begin(), starts.end(),
+            [](const VpResult& l, const VpResult& r) { return l.cost < r.cost; });
+  return starts;
+}
+
+// No oscillation, because the model misses the caller's limits.
+Result<TransientFit> misfit(const Eigen::MatrixXd& x, double clip_k, TransientFit fit) {
+  Result<TransientFit> r = no_oscillation(x, clip_k, std::move(fit));
+  if (r) r->outcome = TransientOutcome::kMisfit;
+  return r;
+}
+
+// Polishes the two best starts (the second only when close enough to
+// overtake) and keeps the lower cost; null when none converged.
+std::unique_ptr<CeresFit> polish(const Eigen::VectorXd& tau, const Centred& c,
+                                 const std::vector<VpResult>& starts, int max_iterations,
+                                 TransientFit* fit) {
+  std::unique_ptr<CeresFit> best_fit;
+  for (std::size_t i = 0; i < starts.size() && i < 2; ++i) {
+    if (i > 0 && starts[i].cost > 1.5 * starts.front().cost) break;
+    std::unique_ptr<CeresFit> f =
+        run_ceres(tau, c.x, Eigen::RowVectorXd::Zero(c.x.cols()), starts[i], max_iterations);
+    ++fit->starts;
+    if (f->converged && (!best_fit || f->cost < best_fit->cost)) best_fit = std::move(f);
+  }
+  return best_fit;
+}
+
+// Axis a of the fit `best` in the readings' unit and offset, its σ from its
+// covariance block `cov_axis` scaled by the residual variance s2.
+Status read_axis(const CeresFit& best, const double cov_axis[9], double s2,
+                 const Eigen::VectorXd& tau, const Centred& c, Eigen::Index a,
+                 TransientAxisFit* ax) {
+  const auto& p = best.axis[static_cast<std::size_t>(a)];
+  TransientParams<double> tp;
+  tp.damping = best.shared[0];
+  tp.omega = best.shared[1];
+  tp.amplitude = p[0];
+  tp.phase = p[1];
+  tp.offset = p[2];
+  if (const Status st = canonicalize_transient(tp); !st.ok()) {
+    return Status(StatusCode::kNotConverged, "fit_transient: non-finite solution");
+  }
+  const double unit = c.unit;
+  ax->amplitude = unit * tp.amplitude;
+  ax->phase = tp.phase;
+  ax->offset = c.base[a] + unit * tp.offset;
+  ax->amplitude_sigma = unit * std::sqrt(std::max(0.0, cov_axis[0] * s2));
+  ax->phase_sigma = std::sqrt(std::max(0.0, cov_axis[4] * s2));
+  ax->offset_sigma = unit * std::sqrt(std::max(0.0, cov_axis[8] * s2));
+  double rss = 0.0;
+  for (Eigen::Index i = 0; i < tau.size(); ++i) {
+    const double r = transient_reading(tp, tau[i]) - c.x(i, a);
+    rss += r * r;
+  }
+  ax->residual_rms = unit * std::sqrt(rss / static_cast<double>(tau.size()));
+  return Status::Ok();
+}
+
+// The fit's values with their 1σ uncertainties ((JᵀJ)⁻¹ scaled by the
+// residual variance s2); `best_snr`: the largest amplitude over its σ.
+Status read_solution(const CeresFit& best, double s2, const Eigen::VectorXd& tau, const Centred& c,
+                     TransientFit* fit, double* best_snr) {
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.num_threads = 1;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> blocks;
+  blocks.emplace_back(best.shared, best.shared);
+  for (const auto& p : best.axis) blocks.emplace_back(p.data(), p.data());
+  if (!cov.Compute(blocks, best.problem.get())) {
+    return Status(StatusCode::kRankDeficient, "fit_transient: covariance is singular");
+  }
+  double cov_shared[4];
+  if (!cov.GetCovarianceBlock(best.shared, best.shared, cov_shared)) {
+    return Status(StatusCode::kInternal, "fit_transient: covariance block missing");
+  }
+  fit->damping = best.shared[0];
+  fit->omega = best.shared[1];
+  fit->damping_sigma = std::sqrt(std::max(0.0, cov_shared[0] * s2));
+  fit->omega_sigma = std::sqrt(std::max(0.0, cov_shared[3] * s2));
+  *best_snr = 0.0;
+  for (Eigen::Index a = 0; a < c.x.cols(); ++a) {
+    double cov_axis[9];
+    if (!cov.GetCovarianceBlock(best.axis[static_cast<std::size_t>(a)].data(),
+                                best.axis[static_cast<std::size_t>(a)].data(), cov_axis)) {
+      return Status(StatusCode::kInternal, "fit_transient: covariance block missing");
+    }
+    TransientAxisFit& ax = fit->axes[static_cast<std::size_t>(a)];
+    if (Status st = read_axis(best, cov_axis, s2, tau, c, a, &ax); !st.ok()) return st;
+    if (ax.amplitude_sigma > 0.0)
+      *best_snr = std::max(*best_snr, ax.amplitude / ax.amplitude_sigma);
+  }
+  // canonicalize_transient may have flipped ω's sign; the fit's shared values
+  // are reported with ω ≥ 0 like each axis.
+  fit->omega = std::abs(fit->omega);
+  return Status::Ok();
+}
+
 }  // namespace
 
 const char* to_string(TransientOutcome outcome) noexcept {
@@ -373,29 +550,9 @@ Result<RobustMean> robust_mean(const Eigen::Ref<const Eigen::VectorXd>& x, doubl
 Result<TransientFit> fit_transient(const Eigen::Ref<const Eigen::VectorXd>& t,
                                    const Eigen::Ref<const Eigen::MatrixXd>& readings,
                                    const TransientFitOptions& options) {
+  if (Status st = check_inputs(t, readings, options); !st.ok()) return st;
   const Eigen::Index n = t.size();
   const Eigen::Index k = readings.cols();
-  if (n < 10) return Status(StatusCode::kInvalidArgument, "fit_transient: fewer than 10 samples");
-  if (readings.rows() != n || k < 1) {
-    return Status(StatusCode::kInvalidArgument, "fit_transient: readings do not match times");
-  }
-  if (!t.allFinite() || !readings.allFinite()) {
-    return Status(StatusCode::kInvalidArgument, "fit_transient: non-finite value");
-  }
-  for (Eigen::Index i = 1; i < n; ++i) {
-    if (t[i] < t[i - 1])
-      return Status(StatusCode::kInvalidArgument, "fit_transient: time went backwards");
-  }
-  if (!(t[n - 1] > t[0])) {
-    return Status(StatusCode::kInvalidArgument, "fit_transient: all samples at one time");
-  }
-  const bool limits_ok =
-      std::all_of(options.max_residual_rms.begin(), options.max_residual_rms.end(),
-                  [](double v) { return v > 0.0; });
-  if (!(options.max_iterations > 0) || !(options.robust_clip_k > 0.0) || !limits_ok) {
-    return Status(StatusCode::kInvalidArgument, "fit_transient: options out of domain");
-  }
-
   TransientFit fit;
   fit.t0 = t[0];
   fit.samples = static_cast<std::size_t>(n);
@@ -403,141 +560,42 @@ Result<TransientFit> fit_transient(const Eigen::Ref<const Eigen::VectorXd>& t,
   const Eigen::VectorXd tau = t.array() - t[0];
   const Eigen::MatrixXd x = readings;
   const double span = tau[n - 1];
-
-  // Centre each axis on its tail median (where the swing has decayed most):
-  // keeps the sums well conditioned and the spectrum free of a big DC term.
-  Eigen::RowVectorXd base(k);
-  const Eigen::Index tail = std::max<Eigen::Index>(n / 4, 5);
-  for (Eigen::Index a = 0; a < k; ++a) {
-    const auto seg = x.col(a).tail(tail);
-    base[a] = median(std::vector<double>(seg.data(), seg.data() + seg.size()));
-  }
-  // ... and divide by their RMS, so that the fit (Ceres' tolerances among
-  // it) is the same in any unit and offset; results are mapped back.
-  Eigen::MatrixXd centred = x.rowwise() - base;
-  double unit = std::sqrt(centred.squaredNorm() / static_cast<double>(centred.size()));
-  if (!(unit > 0.0) || !std::isfinite(unit)) unit = 1.0;
-  centred /= unit;
-  double rss_const = 0.0;
-  for (Eigen::Index a = 0; a < k; ++a) {
-    rss_const += (centred.col(a).array() - centred.col(a).mean()).square().sum();
-  }
+  const Centred c = centre(x);
   const double dof = static_cast<double>(n * k - (2 + 3 * k));
   if (!(dof > 0.0)) return Status(StatusCode::kInvalidArgument, "fit_transient: too few samples");
 
   double bin_width = 0.0;
-  const std::vector<double> cands = spectral_peaks(tau, centred, 3, &bin_width);
-  const VarPro vp(tau, centred);
-  // A candidate whose scan leaves three times the caller's limit is not
-  // refined: refining moves a start's residual by far less.
-  std::vector<VpResult> starts;
+  const std::vector<double> cands = spectral_peaks(tau, c.x, 3, &bin_width);
+  const VarPro vp(tau, c.x);
   bool any_scanned = false;
-  for (double w : cands) {
-    VpResult r = scan_damping(vp, w, span);
-    if (!std::isfinite(r.cost)) continue;
-    any_scanned = true;
-    if (beyond_limits(vp, r, unit, options.max_residual_rms, 3.0)) continue;
-    r = refine_candidate(vp, std::move(r), bin_width, span);
-    if (std::isfinite(r.cost)) starts.push_back(std::move(r));
-  }
+  const std::vector<VpResult> starts =
+      candidate_starts(vp, cands, bin_width, span, c.unit, options, &any_scanned);
   if (starts.empty() && any_scanned && !options.max_residual_rms.empty()) {
-    Result<TransientFit> r = no_oscillation(x, options.robust_clip_k, std::move(fit));
-    if (r) r->outcome = TransientOutcome::kMisfit;
-    return r;
+    return misfit(x, options.robust_clip_k, std::move(fit));
   }
-  std::sort(starts.begin(), starts.end(),
-            [](const VpResult& l, const VpResult& r) { return l.cost < r.cost; });
   if (starts.empty()) return no_oscillation(x, options.robust_clip_k, std::move(fit));
   {
     const double s2 = starts.front().cost / dof;
-    const double sig =
-        s2 > 0.0 ? (rss_const - starts.front().cost) / s2 : std::numeric_limits<double>::infinity();
+    const double sig = s2 > 0.0 ? (c.rss_const - starts.front().cost) / s2
+                                : std::numeric_limits<double>::infinity();
     fit.significance = sig;
     if (!(sig >= options.min_significance)) {
       return no_oscillation(x, options.robust_clip_k, std::move(fit));
     }
   }
-
-  if (beyond_limits(vp, starts.front(), unit, options.max_residual_rms)) {
-    Result<TransientFit> r = no_oscillation(x, options.robust_clip_k, std::move(fit));
-    if (r) r->outcome = TransientOutcome::kMisfit;
-    return r;
+  if (beyond_limits(vp, starts.front(), c.unit, options.max_residual_rms)) {
+    return misfit(x, options.robust_clip_k, std::move(fit));
   }
-  // Polish the two best candidates (the second only when close enough to
-  // overtake); keep the lower cost.
-  std::unique_ptr<CeresFit> best_fit;
-  for (std::size_t i = 0; i < starts.size() && i < 2; ++i) {
-    if (i > 0 && starts[i].cost > 1.5 * starts.front().cost) break;
-    std::unique_ptr<CeresFit> f =
-        run_ceres(tau, centred, Eigen::RowVectorXd::Zero(k), starts[i], options.max_iterations);
-    ++fit.starts;
-    if (f->converged && (!best_fit || f->cost < best_fit->cost)) best_fit = std::move(f);
-  }
-  if (!best_fit) {
-    return Status(StatusCode::kNotConverged, "fit_transient: no start converged");
-  }
+  const std::unique_ptr<CeresFit> best_fit = polish(tau, c, starts, options.max_iterations, &fit);
+  if (!best_fit) return Status(StatusCode::kNotConverged, "fit_transient: no start converged");
 
   const CeresFit& best = *best_fit;
   const double s2 = 2.0 * best.cost / dof;
   fit.significance =
-      s2 > 0.0 ? (rss_const - 2.0 * best.cost) / s2 : std::numeric_limits<double>::infinity();
-  fit.residual_rms = unit * std::sqrt(2.0 * best.cost / static_cast<double>(n * k));
-
-  // 1σ uncertainties: (JᵀJ)⁻¹ scaled by the residual variance.
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::DENSE_SVD;
-  co.num_threads = 1;
-  ceres::Covariance cov(co);
-  std::vector<std::pair<const double*, const double*>> blocks;
-  blocks.emplace_back(best.shared, best.shared);
-  for (const auto& p : best.axis) blocks.emplace_back(p.data(), p.data());
-  if (!cov.Compute(blocks, best.problem.get())) {
-    return Status(StatusCode::kRankDeficient, "fit_transient: covariance is singular");
-  }
-  double cs[4];
-  if (!cov.GetCovarianceBlock(best.shared, best.shared, cs)) {
-    return Status(StatusCode::kInternal, "fit_transient: covariance block missing");
-  }
-  fit.damping = best.shared[0];
-  fit.omega = best.shared[1];
-  fit.damping_sigma = std::sqrt(std::max(0.0, cs[0] * s2));
-  fit.omega_sigma = std::sqrt(std::max(0.0, cs[3] * s2));
-
+      s2 > 0.0 ? (c.rss_const - 2.0 * best.cost) / s2 : std::numeric_limits<double>::infinity();
+  fit.residual_rms = c.unit * std::sqrt(2.0 * best.cost / static_cast<double>(n * k));
   double best_snr = 0.0;
-  for (Eigen::Index a = 0; a < k; ++a) {
-    const auto& p = best.axis[static_cast<std::size_t>(a)];
-    double ca[9];
-    if (!cov.GetCovarianceBlock(p.data(), p.data(), ca)) {
-      return Status(StatusCode::kInternal, "fit_transient: covariance block missing");
-    }
-    TransientParams<double> tp;
-    tp.damping = best.shared[0];
-    tp.omega = best.shared[1];
-    tp.amplitude = p[0];
-    tp.phase = p[1];
-    tp.offset = p[2];
-    if (const Status st = canonicalize_transient(tp); !st.ok()) {
-      return Status(StatusCode::kNotConverged, "fit_transient: non-finite solution");
-    }
-    TransientAxisFit& ax = fit.axes[static_cast<std::size_t>(a)];
-    ax.amplitude = unit * tp.amplitude;
-    ax.phase = tp.phase;
-    ax.offset = base[a] + unit * tp.offset;
-    ax.amplitude_sigma = unit * std::sqrt(std::max(0.0, ca[0] * s2));
-    ax.phase_sigma = std::sqrt(std::max(0.0, ca[4] * s2));
-    ax.offset_sigma = unit * std::sqrt(std::max(0.0, ca[8] * s2));
-    double rss = 0.0;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double r = transient_reading(tp, tau[i]) - centred(i, a);
-      rss += r * r;
-    }
-    ax.residual_rms = unit * std::sqrt(rss / static_cast<double>(n));
-    if (ax.amplitude_sigma > 0.0) best_snr = std::max(best_snr, ax.amplitude / ax.amplitude_sigma);
-  }
-  // canonicalize_transient may have flipped ω's sign; the fit's shared values
-  // are reported with ω ≥ 0 like each axis.
-  fit.omega = std::abs(fit.omega);
-
+  if (Status st = read_solution(best, s2, tau, c, &fit, &best_snr); !st.ok()) return st;
   if (!(fit.significance >= options.min_significance) || !(best_snr >= options.min_amplitude_snr)) {
     return no_oscillation(x, options.robust_clip_k, std::move(fit));
   }
