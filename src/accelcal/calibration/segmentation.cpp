@@ -544,6 +544,483 @@ Status check_options(const SegmentationOptions& options, Eigen::Index k) {
   return Status::Ok();
 }
 
+Status check_inputs(const Eigen::Ref<const Eigen::VectorXd>& t,
+                    const Eigen::Ref<const Eigen::MatrixXd>& readings,
+                    const SegmentationOptions& options) {
+  const Eigen::Index n = t.size();
+  const Eigen::Index k = readings.cols();
+  if (n < 10 || readings.rows() != n || k < 1 || k > 3) {
+    return Status(StatusCode::kInvalidArgument, "segment_recording: sizes out of domain");
+  }
+  if (!t.allFinite() || !readings.allFinite()) {
+    return Status(StatusCode::kInvalidArgument, "segment_recording: non-finite value");
+  }
+  for (Eigen::Index i = 1; i < n; ++i) {
+    if (t[i] < t[i - 1]) {
+      return Status(StatusCode::kInvalidArgument, "segment_recording: time went backwards");
+    }
+  }
+  return check_options(options, k);
+}
+
+// The readings normalised, x = (readings − centre) / scale, and what the
+// detector and the poses need in that unit: the same poses in any unit and
+// offset. Clip limits are one pair for all axes, so with them one centre is
+// too.
+struct Normalised {
+  ReadingScale rs;
+  Eigen::MatrixXd x;
+  Eigen::VectorXd step;     // per axis
+  Eigen::VectorXd origin;   // the zero reading
+  double resolution = 0.0;  // the finest axis' step: the detector has one for all
+  double clip_low = 0.0, clip_high = 0.0;
+};
+
+Normalised normalise(const Eigen::Ref<const Eigen::MatrixXd>& readings,
+                     const SegmentationOptions& options) {
+  const Eigen::Index k = readings.cols();
+  Normalised nr;
+  ReadingScale& rs = nr.rs;
+  rs = options.reading_scale ? *options.reading_scale : estimate_reading_scale(readings);
+  const bool clipping = std::isfinite(options.clip_low) || std::isfinite(options.clip_high);
+  if (clipping) {
+    rs.centre.setConstant(median(std::vector<double>(rs.centre.data(), rs.centre.data() + k)));
+  }
+  nr.x = (readings.rowwise() - rs.centre.transpose()) / rs.scale;
+  if (!nr.x.allFinite() || !std::isfinite(rs.scale)) {
+    // Readings near the double range overflow a difference: scale them only.
+    rs.centre.setZero();
+    rs.scale = std::max(1.0, readings.cwiseAbs().maxCoeff());
+    rs.step.setZero();
+    nr.x = readings / rs.scale;
+  }
+  nr.step = rs.step / rs.scale;
+  nr.origin =
+      ((options.zero_reading.size() == k ? options.zero_reading : Eigen::VectorXd::Zero(k)) -
+       rs.centre) /
+      rs.scale;
+  for (Eigen::Index a = 0; a < k; ++a) {
+    if (nr.step[a] > 0.0 && (nr.resolution == 0.0 || nr.step[a] < nr.resolution)) {
+      nr.resolution = nr.step[a];
+    }
+  }
+  nr.clip_low = (options.clip_low - rs.centre[0]) / rs.scale;
+  nr.clip_high = (options.clip_high - rs.centre[0]) / rs.scale;
+  return nr;
+}
+
+// The still intervals: the detector's, and those it finds between them.
+Result<std::vector<Interval>> detect_still(const Eigen::VectorXd& t, const Normalised& nr,
+                                           const SegmentationOptions& options, bool collapse) {
+  const Eigen::Index k = nr.x.cols();
+  const double lo = nr.clip_low, hi = nr.clip_high, res = nr.resolution;
+  auto detect_in = [&](const Eigen::VectorXd& tt, const Eigen::MatrixXd& xx) {
+    return k == 1   ? detect<1>(tt, xx, options, lo, hi, res, collapse)
+           : k == 2 ? detect<2>(tt, xx, options, lo, hi, res, collapse)
+                    : detect<3>(tt, xx, options, lo, hi, res, collapse);
+  };
+  Result<std::vector<Interval>> found = detect_in(t, nr.x);
+  if (!found) return found.status();
+  if (Status s = detect_between(t, nr.x, nr.step, options.min_still_duration, detect_in, *found);
+      !s.ok())
+    return s;
+  return found;
+}
+
+// The per-axis median of x over an interval.
+Eigen::VectorXd median_of(const Eigen::MatrixXd& x, const Interval& iv) {
+  const auto a = static_cast<Eigen::Index>(iv.first);
+  const auto b = static_cast<Eigen::Index>(iv.second);
+  Eigen::VectorXd m(x.cols());
+  for (Eigen::Index c = 0; c < x.cols(); ++c) {
+    std::vector<double> v(static_cast<std::size_t>(b - a + 1));
+    for (Eigen::Index i = a; i <= b; ++i) v[static_cast<std::size_t>(i - a)] = x(i, c);
+    m[c] = median(std::move(v));
+  }
+  return m;
+}
+
+// Also one pose: pieces split by a stretch that stays within 6σ of them (m
+// their mean) but for a few glitches (a hand's tremor beating above the
+// detector's floor, a burst of glitched samples); a move between two poses
+// goes far beyond.
+bool quiet_between(const Eigen::MatrixXd& x, const Interval& p0, const Interval& p1,
+                   const Eigen::VectorXd& m) {
+  Eigen::VectorXd sd = Eigen::VectorXd::Zero(x.cols());
+  for (const Interval& iv : {p0, p1}) {
+    const auto a = static_cast<Eigen::Index>(iv.first), b = static_cast<Eigen::Index>(iv.second);
+    const Eigen::MatrixXd piece = x.middleRows(a, b - a + 1);
+    const Eigen::RowVectorXd mean = piece.colwise().mean();
+    const Eigen::VectorXd s = ((piece.rowwise() - mean).array().square().colwise().sum() /
+                               static_cast<double>(std::max<Eigen::Index>(1, b - a)))
+                                  .sqrt()
+                                  .transpose();
+    sd = sd.cwiseMax(s);
+  }
+  const auto from = static_cast<Eigen::Index>(p0.second) + 1;
+  const auto to = static_cast<Eigen::Index>(p1.first);
+  Eigen::Index far = 0;
+  for (Eigen::Index i = from; i < to; ++i) {
+    if (((x.row(i).transpose() - m).cwiseAbs().array() > 6.0 * sd.array()).any()) ++far;
+  }
+  return sd.minCoeff() > 0.0 && far <= 12 + (to - from) / 100;
+}
+
+// The detector's window variance of a dying swing depends on its phase
+// (flat at a peak, steep at a zero crossing, about 5:1 over a window),
+// more than its enter/leave hysteresis (2:1): a pose can begin at a peak
+// of the swing's tail and end at the next crossing, and the detector then
+// begins it again from a window that reaches back into the piece it just
+// closed. Those pieces are one pose (no hand moves the device to another
+// orientation within a window): merge pieces that overlap or are less
+// than a window apart and whose means agree within a degree, so that the
+// pose is reported once and its swing is fitted over its whole settling.
+std::vector<Interval> merge_pieces(const Eigen::VectorXd& t, const Normalised& nr,
+                                   double min_still_duration, const std::vector<Interval>& found) {
+  constexpr Eigen::Index kWindow = StaticDetector<double, 1>::window;
+  const Eigen::MatrixXd& x = nr.x;
+  const Eigen::VectorXd& origin = nr.origin;
+  std::vector<Interval> merged;
+  for (Interval iv : found) {
+    if (!merged.empty() && iv.first > merged.back().second) {
+      const Eigen::VectorXd m0 = median_of(x, merged.back()), m1 = median_of(x, iv);
+      const double g = std::max((m0 - origin).norm(), (m1 - origin).norm());
+      if ((m1 - m0).norm() <= 0.01745 * g && quiet_between(x, merged.back(), iv, (m0 + m1) / 2.0)) {
+        merged.back().second = iv.second;
+        continue;
+      }
+    }
+    if (!merged.empty() && static_cast<Eigen::Index>(iv.first) <=
+                               static_cast<Eigen::Index>(merged.back().second) + kWindow) {
+      const Eigen::VectorXd m0 = median_of(x, merged.back()), m1 = median_of(x, iv);
+      const double g = std::max((m0 - origin).norm(), (m1 - origin).norm());
+      if ((m1 - m0).norm() <= 0.01745 * g /* sin 1° */) {
+        merged.back().second = std::max(merged.back().second, iv.second);
+        continue;
+      }
+    }
+    // Two poses: one that begins inside the previous one starts after
+    // it, so that no sample is counted in both, and is dropped if that leaves it shorter than a
+    // pose may be.
+    if (!merged.empty() && iv.first <= merged.back().second) {
+      iv.first = merged.back().second + 1;
+      if (iv.first >= iv.second ||
+          t[static_cast<Eigen::Index>(iv.second)] - t[static_cast<Eigen::Index>(iv.first)] <
+              min_still_duration) {
+        continue;
+      }
+    }
+    merged.push_back(iv);
+  }
+  return merged;
+}
+
+// What measuring the poses shares: the recording, normalised, and its raw
+// readings (for the samples pinned at the clip limits).
+struct Recording {
+  const Eigen::VectorXd& t;
+  const Eigen::Ref<const Eigen::MatrixXd>& readings;
+  const Normalised& nr;
+  const SegmentationOptions& options;
+  bool collapse;
+
+  const Eigen::MatrixXd& x() const { return nr.x; }
+  bool pinned(Eigen::Index i, Eigen::Index a) const {
+    return readings(i, a) <= options.clip_low || readings(i, a) >= options.clip_high;
+  }
+};
+
+// One pose's samples [i0, i1]: per axis the local median and white noise,
+// the glitches, and once measured the kept samples, their count, and per axis
+// the statistical σ and what no averaging removes.
+struct PoseSamples {
+  Eigen::Index i0 = 0, i1 = 0;
+  Eigen::VectorXd med, white;
+  std::vector<char> bad;
+  std::vector<Eigen::Index> kept;
+  double m = 0.0;
+  Eigen::VectorXd stat, floors;
+};
+
+// Glitches inside the pose: far from the median of their neighbours
+// (the Hampel test above), in units of the white noise. Both follow a
+// pose that still settles: the local median follows the swing, and the
+// noise comes from first differences, which the slow swing barely moves.
+// (Against the pose's median, the swing's first seconds would count as
+// glitches and drop out of the mean.)
+PoseSamples find_glitches(const Recording& rec, const Interval& iv) {
+  const Eigen::MatrixXd& x = rec.x();
+  const Eigen::Index k = x.cols();
+  PoseSamples s;
+  s.i0 = static_cast<Eigen::Index>(iv.first);
+  s.i1 = static_cast<Eigen::Index>(iv.second);
+  const Eigen::Index len = s.i1 - s.i0 + 1;
+  s.med.resize(k);
+  s.white.resize(k);
+  std::vector<double> v(static_cast<std::size_t>(len));
+  std::vector<double> d(static_cast<std::size_t>(len - 1));
+  for (Eigen::Index a = 0; a < k; ++a) {
+    for (Eigen::Index i = 0; i < len; ++i) v[static_cast<std::size_t>(i)] = x(s.i0 + i, a);
+    for (Eigen::Index i = 1; i < len; ++i) {
+      d[static_cast<std::size_t>(i - 1)] = std::abs(x(s.i0 + i, a) - x(s.i0 + i - 1, a));
+    }
+    s.med[a] = median(v);
+    s.white[a] = white_noise(d, rec.nr.step[a]);
+  }
+  s.bad.assign(static_cast<std::size_t>(len), 0);
+  for (Eigen::Index i = 0; i < len; ++i) {
+    s.bad[static_cast<std::size_t>(i)] =
+        hampel_glitch(x, s.i0 + i, s.i0, s.i1, s.white, rec.options.glitch_k, rec.collapse);
+  }
+  return s;
+}
+
+// The pose's plain mean over the samples kept (glitches left out), its noise
+// and σ; false with fewer than two samples.
+bool plain_mean(const Recording& rec, PoseSamples& s, RecordedPose& pose) {
+  const Eigen::MatrixXd& x = rec.x();
+  const Eigen::Index k = x.cols();
+  const Eigen::Index len = s.i1 - s.i0 + 1;
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(k), sum2 = Eigen::VectorXd::Zero(k);
+  s.kept.reserve(static_cast<std::size_t>(len));
+  for (Eigen::Index i = 0; i < len; ++i) {
+    if (s.bad[static_cast<std::size_t>(i)]) {
+      ++pose.glitches;
+      continue;
+    }
+    s.kept.push_back(s.i0 + i);
+    for (Eigen::Index a = 0; a < k; ++a) {
+      if (rec.pinned(s.i0 + i, a)) ++pose.saturated[static_cast<std::size_t>(a)];
+    }
+    const Eigen::VectorXd d = x.row(s.i0 + i).transpose() - s.med;
+    sum += d;
+    sum2 += d.cwiseProduct(d);
+    ++pose.samples;
+  }
+  if (pose.samples < 2) return false;
+  s.m = static_cast<double>(pose.samples);
+  const double m = s.m;
+  const Eigen::VectorXd mean_d = sum / m;
+  pose.mean = s.med + mean_d;
+  pose.noise = ((sum2 - m * mean_d.cwiseProduct(mean_d)) / (m - 1.0)).cwiseMax(0.0).cwiseSqrt();
+  s.stat.resize(k);
+  s.floors.resize(k);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    s.stat[a] = batch_sigma(x, s.kept, a, pose.noise[a]);
+    s.floors[a] = sigma_floor(pose.noise[a], rec.nr.step[a]);
+  }
+  pose.mean_sigma = s.stat.cwiseMax(s.floors);
+  set_mean_cov(pose, batch_cov(x, s.kept), white_cov(x, s.kept, 0, m), s.floors);
+  if (k == 3) {
+    // (Within the samples' range: a pull beyond it is no tremor's.)
+    pose.mean += rotation_pull(x, s.kept, pose.mean - rec.nr.origin);
+    for (Eigen::Index a = 0; a < k; ++a) {
+      double lo = x(s.kept.front(), a), hi = lo;
+      for (Eigen::Index i : s.kept) {
+        lo = std::min(lo, x(i, a));
+        hi = std::max(hi, x(i, a));
+      }
+      pose.mean[a] = std::clamp(pose.mean[a], lo, hi);
+    }
+  }
+  return true;
+}
+
+// The pose's settled rest after the fit's window (ending at iw): the sum and
+// count of its samples, glitches left out.
+struct SettledRest {
+  Eigen::VectorXd sum;
+  double n = 0.0;
+};
+
+SettledRest settled_rest(const Recording& rec, const PoseSamples& s, Eigen::Index iw) {
+  SettledRest rest;
+  rest.sum = Eigen::VectorXd::Zero(rec.x().cols());
+  for (Eigen::Index i = iw + 1; i <= s.i1; ++i) {
+    if (s.bad[static_cast<std::size_t>(i - s.i0)] != 0) continue;
+    rest.sum += rec.x().row(i).transpose();
+    rest.n += 1.0;
+  }
+  return rest;
+}
+
+// The samples [j0, iw] of a look-back window that are no glitch (before the
+// pose, tested against the window); true when one is pinned at a clip limit.
+bool window_samples(const Recording& rec, const PoseSamples& s, Eigen::Index j0, Eigen::Index iw,
+                    std::vector<Eigen::Index>* keep) {
+  keep->reserve(static_cast<std::size_t>(iw - j0 + 1));
+  bool clipped = false;
+  for (Eigen::Index i = j0; i <= iw; ++i) {
+    const bool glitch = i >= s.i0 ? s.bad[static_cast<std::size_t>(i - s.i0)] != 0
+                                  : hampel_glitch(rec.x(), i, j0, s.i1, s.white,
+                                                  rec.options.glitch_k, rec.collapse);
+    if (glitch) continue;
+    keep->push_back(i);
+    for (Eigen::Index a = 0; a < rec.x().cols(); ++a) clipped = clipped || rec.pinned(i, a);
+  }
+  return clipped;
+}
+
+// The model is linear in the swing angle θ, but a real swing is a
+// rotation: it also pulls the reading towards the centre of the
+// sphere by |g|·θ²/2 (swing_pull; θ the whole tilt, over all axes).
+// It is added back along gravity (left in, it shrank the scales);
+// where it exceeds twice the offset's σ, the second-order model is
+// trusted no further and the look-back is too long (false). One axis shows
+// neither |g| nor the whole tilt: no correction there
+// (docs/calibration.md, Limits).
+bool radial_pull(const TransientFit& f, const Eigen::VectorXd& ft, double gnorm,
+                 double* radial_bias) {
+  *radial_bias = 0.0;
+  if (!(gnorm > 0.0)) return true;
+  const double bias = swing_pull(f, ft, gnorm);
+  double sigma = std::numeric_limits<double>::infinity();
+  for (const auto& ax : f.axes) sigma = std::min(sigma, ax.offset_sigma);
+  if (bias > 2.0 * sigma) return false;
+  *radial_bias = bias;
+  return true;
+}
+
+// The pose's mean and σ from the fit f over the blocks of `per` samples
+// (with the radial pull added back along gvec) and the settled rest.
+void adopt_fit(const Recording& rec, const PoseSamples& s, const TransientFit& f, const Blocks& fb,
+               std::size_t per, const SettledRest& rest, const Eigen::VectorXd& gvec, double gnorm,
+               double radial_bias, RecordedPose& pose) {
+  const Eigen::MatrixXd& x = rec.x();
+  const Eigen::Index k = x.cols();
+  Eigen::VectorXd before_floor(k);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    const double o = f.axes[static_cast<std::size_t>(a)].offset +
+                     (gnorm > 0.0 ? radial_bias * gvec[a] / gnorm : 0.0);
+    // The fit's σ assumes independent blocks: widened by what batch
+    // means show of correlation beyond them once settled; the rest's
+    // per-row σ by what they show beyond a row (repeated rows).
+    const SettledNoise settled = settled_noise(x, s.kept, a);
+    const double per_sample =
+        settled.per_sample > 0.0 ? settled.per_sample : s.stat[a] * std::sqrt(s.m);
+    const double sigma =
+        f.axes[static_cast<std::size_t>(a)].offset_sigma * block_widen(rec.t, x, s.kept, per, a);
+    pose.mean[a] = o;
+    pose.mean_sigma[a] = sigma;
+    // With the settled rest: inverse-variance weighted (its σ from the
+    // pose's per-sample σ); a fit without σ (σ = 0) stands alone.
+    if (rest.n >= 2.0 && sigma > 0.0 && per_sample > 0.0) {
+      const double wf = 1.0 / (sigma * sigma), wr = rest.n / (per_sample * per_sample);
+      pose.mean[a] = (wf * o + wr * rest.sum[a] / rest.n) / (wf + wr);
+      pose.mean_sigma[a] = 1.0 / std::sqrt(wf + wr);
+    }
+    before_floor[a] = pose.mean_sigma[a];
+    pose.mean_sigma[a] = std::max(pose.mean_sigma[a], s.floors[a]);
+  }
+  set_mean_cov(pose, at_correlation(before_floor, correlation(fit_residuals(f, fb.t, fb.x))),
+               white_cov(x, s.kept, s.kept.size() / 2, s.m), s.floors);
+}
+
+enum class Lookback { kLonger, kStop };
+
+// One look-back window [j0, iw] (its samples `keep`): fits the swing with the
+// pose and adopts the fit when it explains the data to noise. kStop when no
+// longer look-back can do better.
+Lookback try_window(const Recording& rec, const PoseSamples& s, Eigen::Index j0, Eigen::Index iw,
+                    const std::vector<Eigen::Index>& keep, const SettledRest& rest,
+                    RecordedPose& pose) {
+  const Eigen::VectorXd& t = rec.t;
+  const SegmentationOptions& options = rec.options;
+  // Block means of `per` consecutive kept samples above fit_rate_hz.
+  const double span_t = t[iw] - t[j0];
+  const double rate = span_t > 0.0 ? static_cast<double>(iw - j0) / span_t : 0.0;
+  const auto per = static_cast<std::size_t>(std::max(1.0, std::floor(rate / options.fit_rate_hz)));
+  const Blocks fb = block_means(t, rec.x(), keep, 0, per);
+  if (fb.t.size() < 10) return Lookback::kLonger;
+  TransientFitOptions fit_options = options.fit;
+  const Eigen::VectorXd lim =
+      residual_limits(t, rec.x(), s.kept, per, s.white, options.max_fit_rms_ratio);
+  const std::vector<double> limits(lim.data(), lim.data() + lim.size());
+  // (A limit of 0 would refuse every fit: no limit where the noise is 0.)
+  if (lim.minCoeff() > 0.0) fit_options.max_residual_rms = limits;
+  // A window that moves no more than the settled half shows no swing
+  // (a longer look-back may show one).
+  if (!moves(fb.x, lim)) return Lookback::kLonger;
+  const Result<TransientFit> f = fit_transient(fb.t, fb.x, fit_options);
+  // A short window may hold too little of the swing to show it, and a
+  // longer one is tried; after a fit, a failure means the window has
+  // reached the move (or a still stretch before the swing began).
+  // A residual ten times the limit has reached the hand's move, which
+  // every longer look-back holds too.
+  bool fits = f.ok(), far = false;
+  for (std::size_t a = 0; f && a < limits.size(); ++a) {
+    fits = fits && f->axes[a].residual_rms <= limits[a];
+    far = far || f->axes[a].residual_rms > 10.0 * limits[a];
+  }
+  if (!f || !f->oscillation() || !fits) {
+    return pose.transient_fitted || far ? Lookback::kStop : Lookback::kLonger;
+  }
+  const Eigen::VectorXd gvec = pose.mean - rec.nr.origin;
+  const double gnorm = rec.x().cols() >= 2 ? gvec.norm() : 0.0;
+  double radial_bias = 0.0;
+  if (!radial_pull(*f, fb.t, gnorm, &radial_bias)) return Lookback::kStop;
+  adopt_fit(rec, s, *f, fb, per, rest, gvec, gnorm, radial_bias, pose);
+  pose.transient_fitted = true;
+  pose.settle_begin = t[j0];
+  return Lookback::kLonger;
+}
+
+// A settling swing before the pose: fit it with the pose over a growing
+// look-back, and keep the longest fit that still explains the data to
+// noise (a longer one that fails has reached the hand's motion); else a
+// creep. prev_last: the previous pose's last sample.
+void fit_settling(const Recording& rec, const PoseSamples& s, Eigen::Index prev_last,
+                  RecordedPose& pose) {
+  const Eigen::VectorXd& t = rec.t;
+  const SegmentationOptions& options = rec.options;
+  const Eigen::Index i0 = s.i0;
+  // The fit's window ends fit_window into the pose; the settled rest is
+  // averaged (its samples are independent of the window's).
+  const auto iw = std::min(s.i1, std::max(i0 + 10, static_cast<Eigen::Index>(index_at_or_after(
+                                                       t, t[i0] + options.fit_window))));
+  const SettledRest rest = settled_rest(rec, s, iw);
+  Eigen::Index tried = -1;
+  for (double frac : {0.0, 0.1, 0.25, 0.5, 1.0}) {
+    const double from = t[i0] - frac * options.max_settle_lookback;
+    auto j0 = std::max(static_cast<Eigen::Index>(index_at_or_after(t, from)), prev_last + 1);
+    // No room to look back (a labelled pose, or one right after the
+    // last): the swing may start at the pose's first sample; fit it there.
+    if (j0 + 10 > i0) j0 = i0;
+    if (j0 == tried) continue;
+    tried = j0;
+    std::vector<Eigen::Index> keep;
+    // A swing cut off at the full scale is not the model's sinusoid: no
+    // fit (a longer look-back holds the same samples), the plain mean.
+    if (window_samples(rec, s, j0, iw, &keep)) break;
+    if (try_window(rec, s, j0, iw, keep, rest, pose) == Lookback::kStop) break;
+  }
+  if (!pose.transient_fitted && creep_mean(t, rec.x(), s.kept, options, s.white, s.floors, pose)) {
+    pose.transient_fitted = true;
+    pose.settle_begin = t[i0];
+  }
+}
+
+// The pose on the samples of iv, in the readings' unit; false when too few
+// samples are left.
+bool measure_pose(const Recording& rec, const Interval& iv, Eigen::Index prev_last,
+                  RecordedPose& pose) {
+  pose.first = iv.first;
+  pose.last = iv.second;
+  pose.t_begin = rec.t[static_cast<Eigen::Index>(iv.first)];
+  pose.t_end = rec.t[static_cast<Eigen::Index>(iv.second)];
+  PoseSamples s = find_glitches(rec, iv);
+  if (!plain_mean(rec, s, pose)) return false;
+  if (rec.options.fit_transients && rec.options.max_settle_lookback > 0.0) {
+    fit_settling(rec, s, prev_last, pose);
+  }
+  const ReadingScale& rs = rec.nr.rs;
+  pose.mean = rs.centre + rs.scale * pose.mean;
+  pose.noise *= rs.scale;
+  pose.mean_sigma *= rs.scale;
+  pose.mean_cov *= rs.scale * rs.scale;
+  return true;
+}
+
 }  // namespace
 
 ReadingScale estimate_reading_scale(const Eigen::Ref<const Eigen::MatrixXd>& all) {
@@ -577,354 +1054,19 @@ ReadingScale estimate_reading_scale(const Eigen::Ref<const Eigen::MatrixXd>& all
 Result<std::vector<RecordedPose>> segment_recording(
     const Eigen::Ref<const Eigen::VectorXd>& t_in,
     const Eigen::Ref<const Eigen::MatrixXd>& readings, const SegmentationOptions& options) {
-  const Eigen::Index n = t_in.size();
-  const Eigen::Index k = readings.cols();
-  if (n < 10 || readings.rows() != n || k < 1 || k > 3) {
-    return Status(StatusCode::kInvalidArgument, "segment_recording: sizes out of domain");
-  }
-  if (!t_in.allFinite() || !readings.allFinite()) {
-    return Status(StatusCode::kInvalidArgument, "segment_recording: non-finite value");
-  }
-  for (Eigen::Index i = 1; i < n; ++i) {
-    if (t_in[i] < t_in[i - 1]) {
-      return Status(StatusCode::kInvalidArgument, "segment_recording: time went backwards");
-    }
-  }
-  if (const Status s = check_options(options, k); !s.ok()) return s;
+  if (Status s = check_inputs(t_in, readings, options); !s.ok()) return s;
   const Eigen::VectorXd t = t_in;
-  auto pinned = [&](Eigen::Index i, Eigen::Index a) {
-    return readings(i, a) <= options.clip_low || readings(i, a) >= options.clip_high;
-  };
-
-  // Everything below works on normalised readings x = (readings − centre) /
-  // scale and maps the results back: the same poses in any unit and offset.
-  // Clip limits are one pair for all axes, so with them one centre is too.
-  ReadingScale rs =
-      options.reading_scale ? *options.reading_scale : estimate_reading_scale(readings);
-  const bool clipping = std::isfinite(options.clip_low) || std::isfinite(options.clip_high);
-  if (clipping) {
-    rs.centre.setConstant(median(std::vector<double>(rs.centre.data(), rs.centre.data() + k)));
-  }
-  Eigen::MatrixXd x = (readings.rowwise() - rs.centre.transpose()) / rs.scale;
-  if (!x.allFinite() || !std::isfinite(rs.scale)) {
-    // Readings near the double range overflow a difference: scale them only.
-    rs.centre.setZero();
-    rs.scale = std::max(1.0, readings.cwiseAbs().maxCoeff());
-    rs.step.setZero();
-    x = readings / rs.scale;
-  }
-  const Eigen::VectorXd step = rs.step / rs.scale;
-  const Eigen::VectorXd origin =
-      ((options.zero_reading.size() == k ? options.zero_reading : Eigen::VectorXd::Zero(k)) -
-       rs.centre) /
-      rs.scale;
-  double resolution = 0.0;  // the finest axis' step: the detector has one for all
-  for (Eigen::Index a = 0; a < k; ++a) {
-    if (step[a] > 0.0 && (resolution == 0.0 || step[a] < resolution)) resolution = step[a];
-  }
-  const double clip_low = (options.clip_low - rs.centre[0]) / rs.scale;
-  const double clip_high = (options.clip_high - rs.centre[0]) / rs.scale;
-
-  const bool collapse = rows_repeat(x);
-  auto detect_in = [&](const Eigen::VectorXd& tt, const Eigen::MatrixXd& xx) {
-    return k == 1   ? detect<1>(tt, xx, options, clip_low, clip_high, resolution, collapse)
-           : k == 2 ? detect<2>(tt, xx, options, clip_low, clip_high, resolution, collapse)
-                    : detect<3>(tt, xx, options, clip_low, clip_high, resolution, collapse);
-  };
-  Result<std::vector<Interval>> found = detect_in(t, x);
+  const Normalised nr = normalise(readings, options);
+  const bool collapse = rows_repeat(nr.x);
+  Result<std::vector<Interval>> found = detect_still(t, nr, options, collapse);
   if (!found) return found.status();
-  if (Status s = detect_between(t, x, step, options.min_still_duration, detect_in, *found); !s.ok())
-    return s;
-
-  // The detector's window variance of a dying swing depends on its phase
-  // (flat at a peak, steep at a zero crossing, about 5:1 over a window),
-  // more than its enter/leave hysteresis (2:1): a pose can begin at a peak
-  // of the swing's tail and end at the next crossing, and the detector then
-  // begins it again from a window that reaches back into the piece it just
-  // closed. Those pieces are one pose (no hand moves the device to another
-  // orientation within a window): merge pieces that overlap or are less
-  // than a window apart and whose means agree within a degree, so that the
-  // pose is reported once and its swing is fitted over its whole settling.
-  {
-    constexpr Eigen::Index kWindow = StaticDetector<double, 1>::window;
-    auto mean_of = [&](const Interval& iv) -> Eigen::VectorXd {
-      const auto a = static_cast<Eigen::Index>(iv.first);
-      const auto b = static_cast<Eigen::Index>(iv.second);
-      Eigen::VectorXd m(k);
-      for (Eigen::Index c = 0; c < k; ++c) {
-        std::vector<double> v(static_cast<std::size_t>(b - a + 1));
-        for (Eigen::Index i = a; i <= b; ++i) v[static_cast<std::size_t>(i - a)] = x(i, c);
-        m[c] = median(std::move(v));
-      }
-      return m;
-    };
-    // Also one pose: pieces split by a stretch that stays within 6σ of
-    // them but for a few glitches (a hand's tremor beating above the
-    // detector's floor, a burst of glitched samples); a move between two
-    // poses goes far beyond.
-    auto quiet_between = [&](const Interval& p0, const Interval& p1, const Eigen::VectorXd& m) {
-      Eigen::VectorXd sd = Eigen::VectorXd::Zero(k);
-      for (const Interval& iv : {p0, p1}) {
-        const auto a = static_cast<Eigen::Index>(iv.first),
-                   b = static_cast<Eigen::Index>(iv.second);
-        const Eigen::MatrixXd piece = x.middleRows(a, b - a + 1);
-        const Eigen::RowVectorXd mean = piece.colwise().mean();
-        const Eigen::VectorXd s = ((piece.rowwise() - mean).array().square().colwise().sum() /
-                                   static_cast<double>(std::max<Eigen::Index>(1, b - a)))
-                                      .sqrt()
-                                      .transpose();
-        sd = sd.cwiseMax(s);
-      }
-      const auto from = static_cast<Eigen::Index>(p0.second) + 1;
-      const auto to = static_cast<Eigen::Index>(p1.first);
-      Eigen::Index far = 0;
-      for (Eigen::Index i = from; i < to; ++i) {
-        if (((x.row(i).transpose() - m).cwiseAbs().array() > 6.0 * sd.array()).any()) ++far;
-      }
-      return sd.minCoeff() > 0.0 && far <= 12 + (to - from) / 100;
-    };
-    std::vector<Interval> merged;
-    for (Interval iv : *found) {
-      if (!merged.empty() && iv.first > merged.back().second) {
-        const Eigen::VectorXd m0 = mean_of(merged.back()), m1 = mean_of(iv);
-        const double g = std::max((m0 - origin).norm(), (m1 - origin).norm());
-        if ((m1 - m0).norm() <= 0.01745 * g && quiet_between(merged.back(), iv, (m0 + m1) / 2.0)) {
-          merged.back().second = iv.second;
-          continue;
-        }
-      }
-      if (!merged.empty() && static_cast<Eigen::Index>(iv.first) <=
-                                 static_cast<Eigen::Index>(merged.back().second) + kWindow) {
-        const Eigen::VectorXd m0 = mean_of(merged.back()), m1 = mean_of(iv);
-        const double g = std::max((m0 - origin).norm(), (m1 - origin).norm());
-        if ((m1 - m0).norm() <= 0.01745 * g /* sin 1° */) {
-          merged.back().second = std::max(merged.back().second, iv.second);
-          continue;
-        }
-      }
-      // Two poses: one that begins inside the previous one starts after
-      // it, so that no sample is counted in both, and is dropped if that leaves it shorter than a
-      // pose may be.
-      if (!merged.empty() && iv.first <= merged.back().second) {
-        iv.first = merged.back().second + 1;
-        if (iv.first >= iv.second ||
-            t[static_cast<Eigen::Index>(iv.second)] - t[static_cast<Eigen::Index>(iv.first)] <
-                options.min_still_duration) {
-          continue;
-        }
-      }
-      merged.push_back(iv);
-    }
-    *found = std::move(merged);
-  }
-
+  const Recording rec{t, readings, nr, options, collapse};
   std::vector<RecordedPose> poses;
   Eigen::Index prev_last = -1;
-  for (const Interval& iv : *found) {
-    const auto i0 = static_cast<Eigen::Index>(iv.first);
-    const auto i1 = static_cast<Eigen::Index>(iv.second);
-    const Eigen::Index len = i1 - i0 + 1;
+  for (const Interval& iv : merge_pieces(t, nr, options.min_still_duration, *found)) {
     RecordedPose pose;
-    pose.first = iv.first;
-    pose.last = iv.second;
-    pose.t_begin = t[i0];
-    pose.t_end = t[i1];
-
-    // Glitches inside the pose: far from the median of their neighbours
-    // (the Hampel test above), in units of the white noise. Both follow a
-    // pose that still settles: the local median follows the swing, and the
-    // noise comes from first differences, which the slow swing barely moves.
-    // (Against the pose's median, the swing's first seconds would count as
-    // glitches and drop out of the mean.)
-    Eigen::VectorXd med(k), white(k);
-    {
-      std::vector<double> v(static_cast<std::size_t>(len));
-      std::vector<double> d(static_cast<std::size_t>(len - 1));
-      for (Eigen::Index a = 0; a < k; ++a) {
-        for (Eigen::Index i = 0; i < len; ++i) v[static_cast<std::size_t>(i)] = x(i0 + i, a);
-        for (Eigen::Index i = 1; i < len; ++i) {
-          d[static_cast<std::size_t>(i - 1)] = std::abs(x(i0 + i, a) - x(i0 + i - 1, a));
-        }
-        med[a] = median(v);
-        white[a] = white_noise(d, step[a]);
-      }
-    }
-    std::vector<char> bad(static_cast<std::size_t>(len), 0);
-    for (Eigen::Index i = 0; i < len; ++i) {
-      bad[static_cast<std::size_t>(i)] =
-          hampel_glitch(x, i0 + i, i0, i1, white, options.glitch_k, collapse);
-    }
-    Eigen::VectorXd sum = Eigen::VectorXd::Zero(k), sum2 = Eigen::VectorXd::Zero(k);
-    std::vector<Eigen::Index> kept;
-    kept.reserve(static_cast<std::size_t>(len));
-    for (Eigen::Index i = 0; i < len; ++i) {
-      if (bad[static_cast<std::size_t>(i)]) {
-        ++pose.glitches;
-        continue;
-      }
-      kept.push_back(i0 + i);
-      for (Eigen::Index a = 0; a < k; ++a) {
-        if (pinned(i0 + i, a)) ++pose.saturated[static_cast<std::size_t>(a)];
-      }
-      const Eigen::VectorXd d = x.row(i0 + i).transpose() - med;
-      sum += d;
-      sum2 += d.cwiseProduct(d);
-      ++pose.samples;
-    }
-    if (pose.samples < 2) continue;
-    const double m = static_cast<double>(pose.samples);
-    const Eigen::VectorXd mean_d = sum / m;
-    pose.mean = med + mean_d;
-    pose.noise = ((sum2 - m * mean_d.cwiseProduct(mean_d)) / (m - 1.0)).cwiseMax(0.0).cwiseSqrt();
-    // Per axis: the statistical σ (batch means) and what no averaging removes.
-    Eigen::VectorXd stat(k), floors(k);
-    for (Eigen::Index a = 0; a < k; ++a) {
-      stat[a] = batch_sigma(x, kept, a, pose.noise[a]);
-      floors[a] = sigma_floor(pose.noise[a], step[a]);
-    }
-    pose.mean_sigma = stat.cwiseMax(floors);
-    set_mean_cov(pose, batch_cov(x, kept), white_cov(x, kept, 0, m), floors);
-    if (k == 3) {
-      // (Within the samples' range: a pull beyond it is no tremor's.)
-      pose.mean += rotation_pull(x, kept, pose.mean - origin);
-      for (Eigen::Index a = 0; a < k; ++a) {
-        double lo = x(kept.front(), a), hi = lo;
-        for (Eigen::Index i : kept) {
-          lo = std::min(lo, x(i, a));
-          hi = std::max(hi, x(i, a));
-        }
-        pose.mean[a] = std::clamp(pose.mean[a], lo, hi);
-      }
-    }
-
-    // A settling swing before the pose: fit it with the pose over a growing
-    // look-back, and keep the longest fit that still explains the data to
-    // noise (a longer one that fails has reached the hand's motion).
-    if (options.fit_transients && options.max_settle_lookback > 0.0) {
-      // The fit's window ends fit_window into the pose; the settled rest is
-      // averaged (its samples are independent of the window's).
-      const auto iw = std::min(i1, std::max(i0 + 10, static_cast<Eigen::Index>(index_at_or_after(
-                                                         t, t[i0] + options.fit_window))));
-      Eigen::VectorXd rest_sum = Eigen::VectorXd::Zero(k);
-      double rest_n = 0.0;
-      for (Eigen::Index i = iw + 1; i <= i1; ++i) {
-        if (bad[static_cast<std::size_t>(i - i0)] != 0) continue;
-        rest_sum += x.row(i).transpose();
-        rest_n += 1.0;
-      }
-      Eigen::Index tried = -1;
-      for (double frac : {0.0, 0.1, 0.25, 0.5, 1.0}) {
-        const double from = t[i0] - frac * options.max_settle_lookback;
-        auto j0 = std::max(static_cast<Eigen::Index>(index_at_or_after(t, from)), prev_last + 1);
-        // No room to look back (a labelled pose, or one right after the
-        // last): the swing may start at the pose's first sample; fit it there.
-        if (j0 + 10 > i0) j0 = i0;
-        if (j0 == tried) continue;
-        tried = j0;
-        std::vector<Eigen::Index> keep;
-        keep.reserve(static_cast<std::size_t>(iw - j0 + 1));
-        bool clipped = false;
-        for (Eigen::Index i = j0; i <= iw; ++i) {
-          const bool glitch = i >= i0
-                                  ? bad[static_cast<std::size_t>(i - i0)] != 0
-                                  : hampel_glitch(x, i, j0, i1, white, options.glitch_k, collapse);
-          if (glitch) continue;
-          keep.push_back(i);
-          for (Eigen::Index a = 0; a < k; ++a) clipped = clipped || pinned(i, a);
-        }
-        // A swing cut off at the full scale is not the model's sinusoid: no
-        // fit (a longer look-back holds the same samples), the plain mean.
-        if (clipped) break;
-        // Block means of `per` consecutive kept samples above fit_rate_hz.
-        const double span_t = t[iw] - t[j0];
-        const double rate = span_t > 0.0 ? static_cast<double>(iw - j0) / span_t : 0.0;
-        const auto per =
-            static_cast<std::size_t>(std::max(1.0, std::floor(rate / options.fit_rate_hz)));
-        const Blocks fb = block_means(t, x, keep, 0, per);
-        const Eigen::VectorXd& ft = fb.t;
-        const Eigen::MatrixXd& fx = fb.x;
-        if (ft.size() < 10) continue;
-        TransientFitOptions fit_options = options.fit;
-        const Eigen::VectorXd lim =
-            residual_limits(t, x, kept, per, white, options.max_fit_rms_ratio);
-        const std::vector<double> limits(lim.data(), lim.data() + lim.size());
-        // (A limit of 0 would refuse every fit: no limit where the noise is 0.)
-        if (lim.minCoeff() > 0.0) fit_options.max_residual_rms = limits;
-        // A window that moves no more than the settled half shows no swing
-        // (a longer look-back may show one).
-        if (!moves(fx, lim)) continue;
-        const Result<TransientFit> f = fit_transient(ft, fx, fit_options);
-        // A short window may hold too little of the swing to show it, and a
-        // longer one is tried; after a fit, a failure means the window has
-        // reached the move (or a still stretch before the swing began).
-        // A residual ten times the limit has reached the hand's move, which
-        // every longer look-back holds too.
-        bool fits = f.ok(), far = false;
-        for (std::size_t a = 0; f && a < limits.size(); ++a) {
-          fits = fits && f->axes[a].residual_rms <= limits[a];
-          far = far || f->axes[a].residual_rms > 10.0 * limits[a];
-        }
-        if (!f || !f->oscillation() || !fits) {
-          if (pose.transient_fitted || far) break;
-          continue;
-        }
-        // The model is linear in the swing angle θ, but a real swing is a
-        // rotation: it also pulls the reading towards the centre of the
-        // sphere by |g|·θ²/2 (swing_pull; θ the whole tilt, over all axes).
-        // It is added back along gravity (left in, it shrank the scales);
-        // where it exceeds twice the offset's σ, the second-order model is
-        // trusted no further and the look-back is too long. One axis shows
-        // neither |g| nor the whole tilt: no correction there
-        // (docs/calibration.md, Limits).
-        const Eigen::VectorXd gvec = pose.mean - origin;
-        const double gnorm = k >= 2 ? gvec.norm() : 0.0;
-        double radial_bias = 0.0;
-        if (gnorm > 0.0) {
-          const double bias = swing_pull(*f, ft, gnorm);
-          double sigma = std::numeric_limits<double>::infinity();
-          for (const auto& ax : f->axes) sigma = std::min(sigma, ax.offset_sigma);
-          if (bias > 2.0 * sigma) break;
-          radial_bias = bias;
-        }
-        Eigen::VectorXd before_floor(k);
-        for (Eigen::Index a = 0; a < k; ++a) {
-          const double o = f->axes[static_cast<std::size_t>(a)].offset +
-                           (gnorm > 0.0 ? radial_bias * gvec[a] / gnorm : 0.0);
-          // The fit's σ assumes independent blocks: widened by what batch
-          // means show of correlation beyond them once settled; the rest's
-          // per-row σ by what they show beyond a row (repeated rows).
-          const SettledNoise settled = settled_noise(x, kept, a);
-          const double per_sample =
-              settled.per_sample > 0.0 ? settled.per_sample : stat[a] * std::sqrt(m);
-          const double s =
-              f->axes[static_cast<std::size_t>(a)].offset_sigma * block_widen(t, x, kept, per, a);
-          pose.mean[a] = o;
-          pose.mean_sigma[a] = s;
-          // With the settled rest: inverse-variance weighted (its σ from the
-          // pose's per-sample σ); a fit without σ (s = 0) stands alone.
-          if (rest_n >= 2.0 && s > 0.0 && per_sample > 0.0) {
-            const double wf = 1.0 / (s * s), wr = rest_n / (per_sample * per_sample);
-            pose.mean[a] = (wf * o + wr * rest_sum[a] / rest_n) / (wf + wr);
-            pose.mean_sigma[a] = 1.0 / std::sqrt(wf + wr);
-          }
-          before_floor[a] = pose.mean_sigma[a];
-          pose.mean_sigma[a] = std::max(pose.mean_sigma[a], floors[a]);
-        }
-        set_mean_cov(pose, at_correlation(before_floor, correlation(fit_residuals(*f, ft, fx))),
-                     white_cov(x, kept, kept.size() / 2, m), floors);
-        pose.transient_fitted = true;
-        pose.settle_begin = t[j0];
-      }
-      if (!pose.transient_fitted && creep_mean(t, x, kept, options, white, floors, pose)) {
-        pose.transient_fitted = true;
-        pose.settle_begin = t[i0];
-      }
-    }
-    prev_last = i1;
-    pose.mean = rs.centre + rs.scale * pose.mean;
-    pose.noise *= rs.scale;
-    pose.mean_sigma *= rs.scale;
-    pose.mean_cov *= rs.scale * rs.scale;
+    if (!measure_pose(rec, iv, prev_last, pose)) continue;
+    prev_last = static_cast<Eigen::Index>(iv.second);
     poses.push_back(std::move(pose));
   }
   return poses;
