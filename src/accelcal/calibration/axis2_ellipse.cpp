@@ -731,93 +731,95 @@ struct SolveState {
 // A pose that moved drags the algebraic fit; when the start leaves a pose
 // far off (or the median itself is well above the ~0.7 of Gaussian
 // residuals), a start from 5-pose subsets is tried as well.
-void try_robust_start(const Axis2EllipseOptions& options, SolveState* s) {
-  const std::size_t n = s->o.size();
+void try_robust_start(const Axis2EllipseOptions& options, SolveState* state) {
+  const std::size_t n = state->o.size();
   if (n < kLmedsMinPoses) return;
   std::vector<double> z(n);
   double worst = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    z[i] = signed_distance(s->current, s->o[i], s->phi[i]);
+    z[i] = signed_distance(state->current, state->o[i], state->phi[i]);
     worst = std::max(worst, std::abs(z[i]));
   }
   const double med = median_abs(z);
   Params alt;
   double alt_score = 0.0;
   if ((med > 2.0 || worst > options.outlier_k * std::max(1.0, 1.4826 * med)) &&
-      lmeds_start(s->o, &alt, &alt_score) && alt_score < trimmed_score(s->current, s->o)) {
-    s->current = alt;
-    s->robust_start = true;
-    for (std::size_t i = 0; i < n; ++i) s->phi[i] = nearest_phi(s->current, s->o[i], s->phi[i]);
+      lmeds_start(state->o, &alt, &alt_score) &&
+      alt_score < trimmed_score(state->current, state->o)) {
+    state->current = alt;
+    state->robust_start = true;
+    for (std::size_t i = 0; i < n; ++i)
+      state->phi[i] = nearest_phi(state->current, state->o[i], state->phi[i]);
   }
 }
 
 // The start: the algebraic conic (a circle when that is not an ellipse), in
 // the solver's unit, so every parameter is O(1) in any reading unit.
 Refusal algebraic_start(const std::vector<Pose>& raw, const Axis2EllipseOptions& options,
-                        SolveState* s) {
-  Params& p = s->current;
+                        SolveState* state) {
+  Params& p = state->current;
   if (!conic_start(raw, &p) && !circle_start(raw, &p)) {
     return undetermined(
         "axis2-ellipse: the poses are collinear or coincide; undetermined: a_x, b_x, a_z, b_z, "
         "beta; add poses at phi = 0, 90, 180, -90 deg");
   }
-  s->unit = std::sqrt(p.v[0] * p.v[2]);
-  s->o = raw;
-  for (Pose& q : s->o) {
-    q.x /= s->unit;
-    q.z /= s->unit;
-    q.sx /= s->unit;
-    q.sz /= s->unit;
+  state->unit = std::sqrt(p.v[0] * p.v[2]);
+  state->o = raw;
+  for (Pose& q : state->o) {
+    q.x /= state->unit;
+    q.z /= state->unit;
+    q.sx /= state->unit;
+    q.sz /= state->unit;
   }
-  for (int k : {0, 1, 2, 3}) p.v[static_cast<std::size_t>(k)] /= s->unit;
-  s->phi.resize(raw.size());
-  for (std::size_t i = 0; i < raw.size(); ++i) s->phi[i] = nearest_phi(p, s->o[i], 0.0);
+  for (int k : {0, 1, 2, 3}) p.v[static_cast<std::size_t>(k)] /= state->unit;
+  state->phi.resize(raw.size());
+  for (std::size_t i = 0; i < raw.size(); ++i) state->phi[i] = nearest_phi(p, state->o[i], 0.0);
   std::string why;
-  if (!diagnose(p, s->o, s->phi, &why)) return undetermined(std::move(why));
-  try_robust_start(options, s);
+  if (!diagnose(p, state->o, state->phi, &why)) return undetermined(std::move(why));
+  try_robust_start(options, state);
   return {};
 }
 
 // Robust solve on all poses: Huber (convex) from the algebraic start, then
 // Cauchy (which all but ignores a pose far off); drop the poses that stay far
 // off and repeat.
-Refusal robust_solve(const Axis2EllipseOptions& options, SolveState* s) {
-  const std::size_t n = s->o.size();
-  s->used.resize(n);
-  std::iota(s->used.begin(), s->used.end(), std::size_t{0});
-  if (!s->robust_start) {  // (from a robust start, Huber on all poses would drag it back)
+Refusal robust_solve(const Axis2EllipseOptions& options, SolveState* state) {
+  const std::size_t n = state->o.size();
+  state->used.resize(n);
+  std::iota(state->used.begin(), state->used.end(), std::size_t{0});
+  if (!state->robust_start) {  // (from a robust start, Huber on all poses would drag it back)
     std::unique_ptr<Fit> f =
-        solve(s->current, s->o, s->phi, Loss::kHuber, 1.0, options.max_iterations);
+        solve(state->current, state->o, state->phi, Loss::kHuber, 1.0, options.max_iterations);
     if (f->converged) {
-      s->current = f->p;
-      s->phi = f->phi;
+      state->current = f->p;
+      state->phi = f->phi;
     }
   }
-  std::vector<std::size_t>& used = s->used;
+  std::vector<std::size_t>& used = state->used;
   for (int round = 0; round < 5; ++round) {
-    const std::vector<Pose> kept = subset(s->o, used);
-    std::unique_ptr<Fit> f = solve(s->current, kept, subset(s->phi, used), Loss::kCauchy,
+    const std::vector<Pose> kept = subset(state->o, used);
+    std::unique_ptr<Fit> f = solve(state->current, kept, subset(state->phi, used), Loss::kCauchy,
                                    kCauchyScale, options.max_iterations);
     if (!f->converged) return no_convergence(*f, kept);
-    s->current = f->p;
-    for (std::size_t k = 0; k < used.size(); ++k) s->phi[used[k]] = f->phi[k];
-    const std::vector<double> d = s->distances(s->current, used);  // (updates phi first)
-    const std::vector<double> z = studentised(s->current, kept, subset(s->phi, used), d);
+    state->current = f->p;
+    for (std::size_t k = 0; k < used.size(); ++k) state->phi[used[k]] = f->phi[k];
+    const std::vector<double> d = state->distances(state->current, used);  // (updates phi first)
+    const std::vector<double> z = studentised(state->current, kept, subset(state->phi, used), d);
     // (Studentised residuals need no correction for the parameters fitted.)
     const double scatter = used.size() > kMinPoses ? robust_scatter(z, 0) : 1.0;
     std::vector<std::size_t> keep;
     for (std::size_t k = 0; k < used.size(); ++k) {
-      (std::abs(z[k]) > options.outlier_k * scatter ? s->dropped : keep).push_back(used[k]);
+      (std::abs(z[k]) > options.outlier_k * scatter ? state->dropped : keep).push_back(used[k]);
     }
     if (keep.size() == used.size()) break;
     used = std::move(keep);
     if (used.size() < kMinPoses) break;
   }
-  std::sort(s->dropped.begin(), s->dropped.end());
-  if (3 * s->dropped.size() > n) {
+  std::sort(state->dropped.begin(), state->dropped.end());
+  if (3 * state->dropped.size() > n) {
     return {Status(StatusCode::kNotConverged,
                    "axis2-ellipse: more than a third of the poses are outliers"),
-            "axis2-ellipse: " + std::to_string(s->dropped.size()) + " of " + std::to_string(n) +
+            "axis2-ellipse: " + std::to_string(state->dropped.size()) + " of " + std::to_string(n) +
                 " poses are inconsistent with the rest (not one sensor on one ellipse, or "
                 "the sensor moved within the poses)"};
   }
@@ -832,16 +834,17 @@ Refusal robust_solve(const Axis2EllipseOptions& options, SolveState* s) {
 // Final solve on the kept poses, Huber loss at huber_k · scatter (quadratic
 // for every pose that fits, so the covariance is the plain one), and the
 // observability at the solution with the poses actually used.
-Refusal final_solve(const Axis2EllipseOptions& options, SolveState* s, std::unique_ptr<Fit>* fit) {
-  const std::vector<std::size_t>& used = s->used;
-  const std::vector<Pose> kept = subset(s->o, used);
-  const std::vector<double> d = s->distances(s->current, used);
+Refusal final_solve(const Axis2EllipseOptions& options, SolveState* state,
+                    std::unique_ptr<Fit>* fit) {
+  const std::vector<std::size_t>& used = state->used;
+  const std::vector<Pose> kept = subset(state->o, used);
+  const std::vector<double> d = state->distances(state->current, used);
   const double scatter =
       used.size() > kMinPoses
-          ? robust_scatter(studentised(s->current, kept, subset(s->phi, used), d), 0)
+          ? robust_scatter(studentised(state->current, kept, subset(state->phi, used), d), 0)
           : 1.0;
-  *fit = solve(s->current, kept, subset(s->phi, used), Loss::kHuber, options.huber_k * scatter,
-               options.max_iterations);
+  *fit = solve(state->current, kept, subset(state->phi, used), Loss::kHuber,
+               options.huber_k * scatter, options.max_iterations);
   if (!(*fit)->converged) return no_convergence(**fit, kept);
   std::string why;
   if (!diagnose((*fit)->p, kept, (*fit)->phi, &why)) return undetermined(std::move(why));
@@ -872,23 +875,23 @@ Refusal covariance_of(const Fit& fit, Mat5* cov_params) {
 // computed at the Problem's own values; a flip only changes signs of
 // correlations) and in the readings' unit, the frame's centre added back.
 Axis2EllipseResult assemble(const Fit& fit, Mat5 cov_params, const Axis2EllipseOptions& options,
-                            const ReadingFrame& frame, SolveState* s) {
+                            const ReadingFrame& frame, SolveState* state) {
   Params p = fit.p;
   std::vector<double> phi_used = fit.phi;
   Vec5 sign;
   canonicalise(&p, &phi_used, &sign);
   cov_params = sign.asDiagonal() * cov_params * sign.asDiagonal();
-  const std::vector<std::size_t>& used = s->used;
-  for (std::size_t k = 0; k < used.size(); ++k) s->phi[used[k]] = phi_used[k];
+  const std::vector<std::size_t>& used = state->used;
+  for (std::size_t k = 0; k < used.size(); ++k) state->phi[used[k]] = phi_used[k];
 
   Axis2EllipseResult res;
-  const std::size_t n = s->o.size();
-  const std::vector<Pose>& o = s->o;
+  const std::size_t n = state->o.size();
+  const std::vector<Pose>& o = state->o;
   double chi2 = 0.0, ss = 0.0;
   res.phi.resize(n);
   res.pose_residuals.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    res.phi[i] = nearest_phi(p, o[i], s->phi[i]);
+    res.phi[i] = nearest_phi(p, o[i], state->phi[i]);
     res.pose_residuals[i] = signed_distance(p, o[i], res.phi[i]);
   }
   for (std::size_t i : used) {
@@ -897,7 +900,7 @@ Axis2EllipseResult assemble(const Fit& fit, Mat5 cov_params, const Axis2EllipseO
     pose_residual(p, o[i], res.phi[i], r, dr);
     ss += (r[0] * o[i].sx) * (r[0] * o[i].sx) + (r[1] * o[i].sz) * (r[1] * o[i].sz);
   }
-  const double unit = s->unit;
+  const double unit = state->unit;
   res.chi2 = chi2;
   res.dof = static_cast<int>(used.size()) - kP;  // 2·poses − 5 − poses
   res.residual_rms = unit * std::sqrt(ss / static_cast<double>(used.size()));
@@ -961,18 +964,18 @@ Result<Axis2EllipseResult> calibrate_axis2_ellipse(const std::vector<Axis2PoseOb
               std::max(floor, poses[i].x_sigma), std::max(floor, poses[i].z_sigma)};
   }
   if (n < kMinPoses) return fail(too_few_poses(raw));
-  SolveState s;
-  if (Refusal r = algebraic_start(raw, options, &s); r.refused()) return fail(r);
-  if (Refusal r = robust_solve(options, &s); r.refused()) return fail(r);
+  SolveState state;
+  if (Refusal r = algebraic_start(raw, options, &state); r.refused()) return fail(r);
+  if (Refusal r = robust_solve(options, &state); r.refused()) return fail(r);
   std::unique_ptr<Fit> fit;
-  if (Refusal r = final_solve(options, &s, &fit); r.refused()) return fail(r);
+  if (Refusal r = final_solve(options, &state, &fit); r.refused()) return fail(r);
   Mat5 cov_params;
   if (Refusal r = covariance_of(*fit, &cov_params); r.refused()) return fail(r);
-  Axis2EllipseResult res = assemble(*fit, cov_params, options, frame, &s);
-  if (Refusal r = check_precision(res, s.used); r.refused()) return fail(r);
-  res.dropped = std::move(s.dropped);
-  res.poses_used = s.used.size();
-  for (std::size_t i : s.used) res.samples_used += poses[i].samples;
+  Axis2EllipseResult res = assemble(*fit, cov_params, options, frame, &state);
+  if (Refusal r = check_precision(res, state.used); r.refused()) return fail(r);
+  res.dropped = std::move(state.dropped);
+  res.poses_used = state.used.size();
+  for (std::size_t i : state.used) res.samples_used += poses[i].samples;
   if (refusal != nullptr) refusal->clear();
   return res;
 }

@@ -788,21 +788,21 @@ Status drift_undetermined(const std::vector<std::string>& weak, GravityNormDiagn
 
 // The algebraic ellipsoid, weighted by the poses' rough σ; a least-median
 // start instead when a pose that moved drags it.
-Params algebraic_start(const PoseSet& ps) {
-  const GravityNormOptions& options = ps.options;
-  const std::size_t n = ps.size();
+Params algebraic_start(const PoseSet& pose_set) {
+  const GravityNormOptions& options = pose_set.options;
+  const std::size_t n = pose_set.size();
   std::vector<double> w(n);
   for (std::size_t i = 0; i < n; ++i) {
-    w[i] = 1.0 / std::max(options.min_sigma, ps.obs[i].mean_sigma.norm() / std::sqrt(3.0));
+    w[i] = 1.0 / std::max(options.min_sigma, pose_set.obs[i].mean_sigma.norm() / std::sqrt(3.0));
   }
   const double wmax = *std::max_element(w.begin(), w.end());
   for (double& x : w) x /= wmax;
   Params start;
-  if (!ellipsoid_start(ps.readings, w, &start)) return fallback_start(ps.readings);
+  if (!ellipsoid_start(pose_set.readings, w, &start)) return fallback_start(pose_set.readings);
   if (n < kLmedsMinPoses) return start;
-  const double med = median_abs_residual(start, ps.obs, options.min_sigma);
+  const double med = median_abs_residual(start, pose_set.obs, options.min_sigma);
   double worst = 0.0;
-  for (const auto& o : ps.obs) {
+  for (const auto& o : pose_set.obs) {
     worst = std::max(
         worst, std::abs(pose_error(start, o.mean)) / radial_sigma(start, o, options.min_sigma));
   }
@@ -810,8 +810,8 @@ Params algebraic_start(const PoseSet& ps) {
   // (A median well above the ~0.7 of Gaussian residuals means the start
   // itself is dragged.)
   if ((med > 2.0 || worst > options.outlier_k * std::max(1.0, 1.4826 * med)) &&
-      lmeds_start(ps.obs, ps.readings, w, options.min_sigma, &alt) &&
-      median_abs_residual(alt, ps.obs, options.min_sigma) < med) {
+      lmeds_start(pose_set.obs, pose_set.readings, w, options.min_sigma, &alt) &&
+      median_abs_residual(alt, pose_set.obs, options.min_sigma) < med) {
     return alt;
   }
   return start;
@@ -819,17 +819,19 @@ Params algebraic_start(const PoseSet& ps) {
 
 // Refuses a start whose poses do not determine the parameters, unless
 // holding skews (`preset`, or those found undetermined) makes them.
-Status check_determined(const PoseSet& ps, Held preset, Params* start,
+Status check_determined(const PoseSet& pose_set, Held preset, Params* start,
                         GravityNormDiagnostics* diag) {
   start->held = preset;
-  if (diagnose(*start, ps.readings, ps.typical_sigma(*start), ps.options, false, diag)) {
+  if (diagnose(*start, pose_set.readings, pose_set.typical_sigma(*start), pose_set.options, false,
+               diag)) {
     return Status::Ok();
   }
   if (preset.count() == 0 &&
-      hold_undetermined_skews(ps.readings, ps.typical_sigma(*start), ps.options, start, diag)) {
+      hold_undetermined_skews(pose_set.readings, pose_set.typical_sigma(*start), pose_set.options,
+                              start, diag)) {
     return Status::Ok();
   }
-  if (ps.size() < kGravityNormParams - 3) {
+  if (pose_set.size() < kGravityNormParams - 3) {
     return Status(StatusCode::kRankDeficient,
                   "gravity-norm: fewer than 6 poses (9 needed, 12 or more recommended)");
   }
@@ -846,47 +848,50 @@ struct Selection {
 // Huber from the start, the misfit re-estimated between solves: the first,
 // L1-like solve interpolates some poses, so its residuals alone understate
 // the misfit (docs/calibration.md, "The model's misfit").
-void huber_with_misfit(const PoseSet& ps, Params* current, Selection* sel) {
+void huber_with_misfit(const PoseSet& pose_set, Params* current, Selection* sel) {
   for (int it = 0; it < 4; ++it) {
-    std::unique_ptr<Fit> f =
-        solve(*current, ps.readings, ps.dt, ps.sigmas(*current, sel->used, sel->misfit),
-              Loss::kHuber, 2.0, ps.options.max_iterations, ps.fit_temperature);
+    std::unique_ptr<Fit> f = solve(*current, pose_set.readings, pose_set.dt,
+                                   pose_set.sigmas(*current, sel->used, sel->misfit), Loss::kHuber,
+                                   2.0, pose_set.options.max_iterations, pose_set.fit_temperature);
     if (f->converged) *current = f->p;
     const double before = sel->misfit;
-    sel->misfit = ps.robust_misfit(*current, sel->used);
+    sel->misfit = pose_set.robust_misfit(*current, sel->used);
     if (!(std::abs(sel->misfit - before) > 0.05 * sel->misfit)) break;
   }
 }
 
 // Up to three rounds: solve on the used poses, drop those far off, repeat.
-Status drop_outliers(const PoseSet& ps, std::size_t min_poses, Params* current, Selection* sel) {
+Status drop_outliers(const PoseSet& pose_set, std::size_t min_poses, Params* current,
+                     Selection* sel) {
   // The floor of the misfit while outliers are sought: a redescending loss can
   // fit a subset of the poses closer than the misfit allows.
   const double misfit_floor = sel->misfit;
   std::vector<std::size_t>& used = sel->used;
   for (int round = 0; round < 3; ++round) {
-    sel->misfit = std::max(misfit_floor, ps.robust_misfit(*current, used));
+    sel->misfit = std::max(misfit_floor, pose_set.robust_misfit(*current, used));
     // A redescending loss where the scale is known (the poses' own σ); a
     // convex one where it is estimated (the misfit), which a redescending
     // loss would shrink by fitting a subset of the poses.
     const bool known_scale = misfit_floor == 0.0;
-    std::unique_ptr<Fit> f = ps.solve_subset(*current, used, ps.sigmas(*current, used, sel->misfit),
-                                             known_scale ? Loss::kCauchy : Loss::kHuber,
-                                             known_scale ? ps.options.cauchy_scale : 2.0);
+    std::unique_ptr<Fit> f =
+        pose_set.solve_subset(*current, used, pose_set.sigmas(*current, used, sel->misfit),
+                              known_scale ? Loss::kCauchy : Loss::kHuber,
+                              known_scale ? pose_set.options.cauchy_scale : 2.0);
     if (!f->converged) return Status(StatusCode::kNotConverged, "gravity-norm: no convergence");
     *current = f->p;
     // A pose is an outlier against the robust spread of the residuals: the
     // poses' σ widened by the misfit their median says the model has.
-    const std::vector<double> e = ps.errors(*current, used);
-    sel->misfit =
-        std::max(misfit_floor, misfit_sigma(e, ps.sigmas(*current, used, 0.0), ps.solved, true));
-    const std::vector<double> widened = ps.sigmas(*current, used, sel->misfit);
+    const std::vector<double> e = pose_set.errors(*current, used);
+    sel->misfit = std::max(
+        misfit_floor, misfit_sigma(e, pose_set.sigmas(*current, used, 0.0), pose_set.solved, true));
+    const std::vector<double> widened = pose_set.sigmas(*current, used, sel->misfit);
     std::vector<double> z(used.size());
     for (std::size_t k = 0; k < used.size(); ++k) z[k] = e[k] / widened[k];
-    const double scatter = robust_scatter(z, ps.solved);
+    const double scatter = robust_scatter(z, pose_set.solved);
     std::vector<std::size_t> keep;
     for (std::size_t k = 0; k < used.size(); ++k) {
-      (std::abs(z[k]) > ps.options.outlier_k * scatter ? sel->dropped : keep).push_back(used[k]);
+      (std::abs(z[k]) > pose_set.options.outlier_k * scatter ? sel->dropped : keep)
+          .push_back(used[k]);
     }
     if (keep.size() == used.size()) break;
     used = std::move(keep);
@@ -898,21 +903,21 @@ Status drop_outliers(const PoseSet& ps, std::size_t min_poses, Params* current, 
 // Robust solve on all poses: Huber (convex) from the algebraic start, then
 // Cauchy (which all but ignores a pose far off); drop the poses that stay far
 // off and repeat. A refusal when too many are dropped.
-Status robust_solve(const PoseSet& ps, std::size_t min_poses, Params* current, Selection* sel,
+Status robust_solve(const PoseSet& pose_set, std::size_t min_poses, Params* current, Selection* sel,
                     GravityNormDiagnostics* diag) {
-  sel->used.resize(ps.size());
+  sel->used.resize(pose_set.size());
   std::iota(sel->used.begin(), sel->used.end(), std::size_t{0});
-  huber_with_misfit(ps, current, sel);
-  if (Status st = drop_outliers(ps, min_poses, current, sel); !st.ok()) return st;
+  huber_with_misfit(pose_set, current, sel);
+  if (Status st = drop_outliers(pose_set, min_poses, current, sel); !st.ok()) return st;
   std::sort(sel->dropped.begin(), sel->dropped.end());
-  if (3 * sel->dropped.size() > ps.size()) {
+  if (3 * sel->dropped.size() > pose_set.size()) {
     diag->message = "gravity-norm: more than a third of the poses are inconsistent with the rest";
     return Status(StatusCode::kNotConverged,
                   "gravity-norm: more than a third of the poses are outliers");
   }
   if (sel->used.size() < min_poses) {
-    diagnose(*current, ps.corrected(*current, sel->used), ps.typical_sigma(*current), ps.options,
-             false, diag);
+    diagnose(*current, pose_set.corrected(*current, sel->used), pose_set.typical_sigma(*current),
+             pose_set.options, false, diag);
     return Status(StatusCode::kRankDeficient,
                   "gravity-norm: too few poses left after dropping outliers");
   }
@@ -924,34 +929,35 @@ Status robust_solve(const PoseSet& ps, std::size_t min_poses, Params* current, S
 // widened by the misfit, re-estimated from all kept residuals (χ² = dof) when
 // the poses' own σ fail the χ² test, and solved again. `kept_sigmas`: the σ
 // of the last solve.
-Status final_solve(const PoseSet& ps, const Params& current, Selection* sel,
+Status final_solve(const PoseSet& pose_set, const Params& current, Selection* sel,
                    std::vector<double>* kept_sigmas, std::unique_ptr<Fit>* fit,
                    GravityNormDiagnostics* diag) {
   const std::vector<std::size_t>& used = sel->used;
   for (int pass = 0; pass < 3; ++pass) {
     const Params& at = pass == 0 ? current : (*fit)->p;
-    const std::vector<double> e = ps.errors(at, used);
+    const std::vector<double> e = pose_set.errors(at, used);
     const double solved_with = sel->misfit;
-    *kept_sigmas = ps.sigmas(at, used, 0.0);
+    *kept_sigmas = pose_set.sigmas(at, used, 0.0);
     double chi2 = 0.0;
     for (std::size_t k = 0; k < used.size(); ++k) {
       chi2 += (e[k] / (*kept_sigmas)[k]) * (e[k] / (*kept_sigmas)[k]);
     }
-    const int dof = static_cast<int>(used.size()) - ps.solved;
+    const int dof = static_cast<int>(used.size()) - pose_set.solved;
     const bool misfits = dof > 0 && chi2 > chi2_quantile_99(static_cast<double>(dof));
     if (pass > 0 && !misfits) {
       // Fits its own σ now: the last solve's misfit stands, as its σ do.
       sel->misfit = solved_with;
-      *kept_sigmas = ps.sigmas(at, used, sel->misfit);
+      *kept_sigmas = pose_set.sigmas(at, used, sel->misfit);
       break;
     }
-    sel->misfit = misfits ? misfit_sigma(e, *kept_sigmas, ps.solved, false) : 0.0;
-    *kept_sigmas = ps.sigmas(at, used, sel->misfit);
+    sel->misfit = misfits ? misfit_sigma(e, *kept_sigmas, pose_set.solved, false) : 0.0;
+    *kept_sigmas = pose_set.sigmas(at, used, sel->misfit);
     std::vector<double> z(used.size());
     for (std::size_t k = 0; k < used.size(); ++k) z[k] = e[k] / (*kept_sigmas)[k];
-    const double scatter = robust_scatter(z, ps.solved);
+    const double scatter = robust_scatter(z, pose_set.solved);
     const Params from = at;
-    *fit = ps.solve_subset(from, used, *kept_sigmas, Loss::kHuber, ps.options.huber_k * scatter);
+    *fit = pose_set.solve_subset(from, used, *kept_sigmas, Loss::kHuber,
+                                 pose_set.options.huber_k * scatter);
     if (!(*fit)->converged)
       return Status(StatusCode::kNotConverged, "gravity-norm: no convergence");
     if (!misfits) break;
@@ -971,7 +977,7 @@ Status final_solve(const PoseSet& ps, const Params& current, Selection* sel,
 // The drift coefficients the temperatures of the kept poses (`kept`, drift
 // removed) do not separate from the bias, by name; the plan with the drift's
 // correlations (they can dominate a scale) into the diagnostics.
-std::vector<std::string> undetermined_drift(const PoseSet& ps, const Params& p,
+std::vector<std::string> undetermined_drift(const PoseSet& pose_set, const Params& p,
                                             const std::vector<std::size_t>& used,
                                             const std::vector<Eigen::Vector3d>& kept,
                                             GravityNormDiagnostics* diag) {
@@ -979,7 +985,7 @@ std::vector<std::string> undetermined_drift(const PoseSet& ps, const Params& p,
   for (std::size_t k = 0; k < used.size(); ++k) {
     Eigen::RowVectorXd row(12);
     row.head<9>() = jacobian_row(p, kept[k]);
-    row.tail<3>() = row.head<3>() * ps.dt[used[k]];
+    row.tail<3>() = row.head<3>() * pose_set.dt[used[k]];
     info += row.transpose() * row;
   }
   const Eigen::VectorXd s = predicted_sigma(info, Eigen::MatrixXd::Identity(12, 12)).tail<3>() *
@@ -987,9 +993,9 @@ std::vector<std::string> undetermined_drift(const PoseSet& ps, const Params& p,
   std::vector<std::string> weak;
   const char* names[3] = {"k_x", "k_y", "k_z"};
   for (int i = 0; i < 3; ++i) {
-    if (s[i] > ps.options.max_dilution) weak.push_back(names[i]);
+    if (s[i] > pose_set.options.max_dilution) weak.push_back(names[i]);
   }
-  plan(p, info, ps.typical_sigma(p), ps.options.target, diag);
+  plan(p, info, pose_set.typical_sigma(p), pose_set.options.target, diag);
   return weak;
 }
 
@@ -1027,7 +1033,8 @@ Status covariance_at(const Fit& fit, bool fit_temperature, Mat9* cov_bc, Eigen::
 // χ², the residual RMS and the covariance's scale over the kept poses
 // (`kept`, drift removed, at σ `kept_sigmas`); the drift in the readings'
 // unit (g) with its σ from `cov_k` (scaled).
-double fit_statistics(const PoseSet& ps, const Params& p, const std::vector<Eigen::Vector3d>& kept,
+double fit_statistics(const PoseSet& pose_set, const Params& p,
+                      const std::vector<Eigen::Vector3d>& kept,
                       const std::vector<double>& kept_sigmas, double g,
                       const Eigen::Matrix3d& cov_k, GravityNormResult* res) {
   double chi2 = 0.0, ss = 0.0;
@@ -1037,16 +1044,16 @@ double fit_statistics(const PoseSet& ps, const Params& p, const std::vector<Eige
     ss += e * e;
   }
   res->chi2 = chi2;
-  res->dof = static_cast<int>(kept.size()) - ps.solved;
+  res->dof = static_cast<int>(kept.size()) - pose_set.solved;
   res->residual_rms = std::sqrt(ss / static_cast<double>(kept.size()));
-  const double factor = covariance_factor(ps.options.covariance_scaling, chi2, res->dof);
+  const double factor = covariance_factor(pose_set.options.covariance_scaling, chi2, res->dof);
   res->covariance_scale = factor;
   TemperatureTerms& t = res->temperature;
-  t.fitted = ps.fit_temperature;
-  t.reference_c = ps.fit_temperature ? ps.t_ref : 0.0;
+  t.fitted = pose_set.fit_temperature;
+  t.reference_c = pose_set.fit_temperature ? pose_set.t_ref : 0.0;
   t.coefficient = Eigen::VectorXd::Zero(3);
   t.coefficient_sigma = Eigen::VectorXd::Zero(3);
-  if (ps.fit_temperature) {
+  if (pose_set.fit_temperature) {
     t.coefficient = p.drift() * g;
     t.coefficient_sigma = (cov_k * factor).diagonal().cwiseMax(0.0).cwiseSqrt() * g;
   }
@@ -1064,12 +1071,13 @@ void report_parameters(const Params& p, double g, const Eigen::Vector3d& centre,
   e_jac.bottomRightCorner<6, 6>() = effective_jacobian(p);
   res->covariance = unit.asDiagonal() * (e_jac * cov_bc * e_jac.transpose()) * unit.asDiagonal();
   Vec9 value;
-  Mat9 gd;
-  derived_with_jacobian(p, &value, &gd);
+  Mat9 derived_jac;
+  derived_with_jacobian(p, &value, &derived_jac);
   Vec9 derived_unit;
   derived_unit << g, g, g, g, g, g, 1.0, 1.0, 1.0;
-  res->parameter_covariance =
-      derived_unit.asDiagonal() * (gd * cov_bc * gd.transpose()) * derived_unit.asDiagonal();
+  res->parameter_covariance = derived_unit.asDiagonal() *
+                              (derived_jac * cov_bc * derived_jac.transpose()) *
+                              derived_unit.asDiagonal();
   const Vec9 derived_value = derived_unit.cwiseProduct(value);
   const Vec9 derived_sigma = res->parameter_covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
   res->bias = derived_value.segment<3>(0) + centre;
@@ -1094,22 +1102,23 @@ void report_parameters(const Params& p, double g, const Eigen::Vector3d& centre,
 
 // Every pose's norm error and z at p; the kept poses' count, samples and
 // held-out RMS.
-void report_poses(const PoseSet& ps, const Params& p, Selection sel,
+void report_poses(const PoseSet& pose_set, const Params& p, Selection sel,
                   const std::vector<Eigen::Vector3d>& kept, const std::vector<double>& kept_sigmas,
                   GravityNormResult* res) {
-  const std::size_t n = ps.size();
+  const std::size_t n = pose_set.size();
   res->pose_residuals.resize(n);
   res->pose_errors.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    res->pose_errors[i] = pose_error(p, ps.readings[i] - p.drift() * ps.dt[i]);
-    res->pose_residuals[i] = res->pose_errors[i] / radial_sigma(p, ps.obs[i], ps.options.min_sigma);
+    res->pose_errors[i] = pose_error(p, pose_set.readings[i] - p.drift() * pose_set.dt[i]);
+    res->pose_residuals[i] =
+        res->pose_errors[i] / radial_sigma(p, pose_set.obs[i], pose_set.options.min_sigma);
   }
   res->dropped = std::move(sel.dropped);
   res->poses_used = sel.used.size();
-  for (std::size_t i : sel.used) res->samples_used += ps.obs[i].samples;
+  for (std::size_t i : sel.used) res->samples_used += pose_set.obs[i].samples;
   res->misfit = sel.misfit;
-  res->held_out_norm_rms = held_out_rms(p, kept, ps.subset_dt(sel.used), kept_sigmas,
-                                        ps.fit_temperature, &res->held_out_poses);
+  res->held_out_norm_rms = held_out_rms(p, kept, pose_set.subset_dt(sel.used), kept_sigmas,
+                                        pose_set.fit_temperature, &res->held_out_poses);
 }
 
 // The whole calibration, with `preset` skews held from the start (none: they
@@ -1124,8 +1133,8 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
   std::vector<Eigen::Vector3d> means(poses.size());
   for (std::size_t i = 0; i < poses.size(); ++i) means[i] = poses[i].mean;
   const ReadingFrame frame = reading_frame(means, 3);
-  PoseSet ps(poses, frame, options);
-  if (Status st = ps.prepare_temperature(); !st.ok()) return st;
+  PoseSet pose_set(poses, frame, options);
+  if (Status st = pose_set.prepare_temperature(); !st.ok()) return st;
   GravityNormDiagnostics diag;
   const auto fail = [&](Status st) -> Result<GravityNormResult> {
     if (diagnostics != nullptr) *diagnostics = diag;
@@ -1134,20 +1143,22 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
   // Every pose at one temperature (asked for with kOn): no drift can be told
   // from the bias, and the solver would be handed parameters with no
   // gradient at all.
-  const std::vector<double>& dt = ps.dt;
-  if (ps.fit_temperature &&
+  const std::vector<double>& dt = pose_set.dt;
+  if (pose_set.fit_temperature &&
       std::all_of(dt.begin(), dt.end(), [&](double x) { return x == dt.front(); })) {
     return fail(drift_undetermined({"k_x", "k_y", "k_z"}, &diag));
   }
-  Params current = algebraic_start(ps);
-  if (Status st = check_determined(ps, preset, &current, &diag); !st.ok()) return fail(st);
-  ps.solved -= current.held.count();
+  Params current = algebraic_start(pose_set);
+  if (Status st = check_determined(pose_set, preset, &current, &diag); !st.ok()) return fail(st);
+  pose_set.solved -= current.held.count();
   const std::size_t min_poses = kGravityNormParams - static_cast<std::size_t>(current.held.count());
   Selection sel;
-  if (Status st = robust_solve(ps, min_poses, &current, &sel, &diag); !st.ok()) return fail(st);
+  if (Status st = robust_solve(pose_set, min_poses, &current, &sel, &diag); !st.ok()) {
+    return fail(st);
+  }
   std::vector<double> kept_sigmas;
   std::unique_ptr<Fit> fit;
-  if (Status st = final_solve(ps, current, &sel, &kept_sigmas, &fit, &diag); !st.ok()) {
+  if (Status st = final_solve(pose_set, current, &sel, &kept_sigmas, &fit, &diag); !st.ok()) {
     return fail(st);
   }
   fit->p.settle();
@@ -1157,29 +1168,29 @@ Result<GravityNormResult> calibrate(const std::vector<PoseObservation>& poses,
   // Observability at the solution, with the poses actually used (their
   // readings corrected for the fitted drift); the drift itself must be
   // separable from the bias (temperatures not tied to the orientations).
-  const std::vector<Eigen::Vector3d> kept = ps.corrected(p, sel.used);
-  if (!diagnose(p, kept, ps.typical_sigma(p), options, true, &diag)) {
+  const std::vector<Eigen::Vector3d> kept = pose_set.corrected(p, sel.used);
+  if (!diagnose(p, kept, pose_set.typical_sigma(p), options, true, &diag)) {
     // The start may look better determined than the solution: hold there.
     Params q = p;
     if (preset.count() == 0 && p.held.count() == 0 &&
-        hold_undetermined_skews(kept, ps.typical_sigma(p), options, &q, &diag))
+        hold_undetermined_skews(kept, pose_set.typical_sigma(p), options, &q, &diag))
       return calibrate(poses, options, diagnostics, q.held);
     return fail(Status(StatusCode::kRankDeficient,
                        "gravity-norm: the poses leave parameters undetermined"));
   }
-  if (ps.fit_temperature) {
-    const std::vector<std::string> weak = undetermined_drift(ps, p, sel.used, kept, &diag);
+  if (pose_set.fit_temperature) {
+    const std::vector<std::string> weak = undetermined_drift(pose_set, p, sel.used, kept, &diag);
     if (!weak.empty()) return fail(drift_undetermined(weak, &diag));
   }
   Mat9 cov_bc;
   Eigen::Matrix3d cov_k;
-  if (Status st = covariance_at(*fit, ps.fit_temperature, &cov_bc, &cov_k, &diag); !st.ok()) {
+  if (Status st = covariance_at(*fit, pose_set.fit_temperature, &cov_bc, &cov_k, &diag); !st.ok()) {
     return fail(st);
   }
   GravityNormResult res;
-  const double factor = fit_statistics(ps, p, kept, kept_sigmas, frame.scale, cov_k, &res);
+  const double factor = fit_statistics(pose_set, p, kept, kept_sigmas, frame.scale, cov_k, &res);
   report_parameters(p, frame.scale, frame.centre, cov_bc * factor, &res);
-  report_poses(ps, p, std::move(sel), kept, kept_sigmas, &res);
+  report_poses(pose_set, p, std::move(sel), kept, kept_sigmas, &res);
   res.diagnostics = diag;
   if (diagnostics != nullptr) *diagnostics = diag;
   return res;

@@ -426,13 +426,13 @@ template <class Model>
 void suggest(const double* p, const Eigen::MatrixXd& info, double typical_sigma,
              const Settings& set, bool with_plan, KnownOrientationDiagnostics* diag) {
   const auto n = info.rows();
-  const double s0 = typical_sigma > 0.0 ? typical_sigma : 1.0;
+  const double noise = typical_sigma > 0.0 ? typical_sigma : 1.0;
   const auto cands = Model::candidates();
   std::vector<Eigen::MatrixXd> blocks;
   for (const auto& c : cands) {
-    blocks.push_back(jacobian<Model>(p, c.first, set.fit_temperature) / s0);
+    blocks.push_back(jacobian<Model>(p, c.first, set.fit_temperature) / noise);
   }
-  const Eigen::MatrixXd info_noise = info / (s0 * s0);
+  const Eigen::MatrixXd info_noise = info / (noise * noise);
   diag->suggested_orientations.clear();
   for (std::size_t i : d_optimal_sequence(info_noise, blocks, 3, true)) {
     diag->suggested_orientations.push_back(cands[i].second);
@@ -578,7 +578,7 @@ void pose_statistics(const State<Model>& s, const std::vector<PoseData>& d,
   f.residual_rms = std::sqrt(ss / static_cast<double>(used.size()));
 }
 
-// One calibration of the poses d: a robust solve, outliers dropped, a final
+// One calibration of the poses: a robust solve, outliers dropped, a final
 // solve and its covariance. Status messages are static (the core's Status
 // holds a literal); the detail goes to the diagnostics.
 template <class Model>
@@ -586,29 +586,29 @@ class Engine {
  public:
   using Outcome = Result<EngineResult<Model>>;
 
-  Engine(const std::vector<PoseData>& d, const Settings& set, const char* what,
+  Engine(const std::vector<PoseData>& poses, const Settings& settings, const char* what,
          KnownOrientationDiagnostics* diagnostics)
-      : d_(d),
-        set_(set),
+      : poses_(poses),
+        settings_(settings),
         what_(what),
         diagnostics_(diagnostics),
-        params_(Model::kParams + (set.fit_temperature ? Model::kChannels : 0)) {}
+        params_(Model::kParams + (settings.fit_temperature ? Model::kChannels : 0)) {}
 
   Outcome run() {
-    const std::size_t n = d_.size();
+    const std::size_t n = poses_.size();
     std::vector<std::size_t> used(n);
     std::iota(used.begin(), used.end(), std::size_t{0});
     State<Model> start;
     start.nu.assign(n, std::array<double, Model::kOrientationDims>{});
-    const bool started = Model::start(d_, start.p.data());
+    const bool started = Model::start(poses_, start.p.data());
     if (!started) Model::fallback(start.p.data());
-    const bool determined = diagnose<Model>(start.p.data(), d_, used, set_, false, &diag_);
+    const bool determined = diagnose<Model>(start.p.data(), poses_, used, settings_, false, &diag_);
     if (!enough_equations(n)) return too_few_poses();
     if (!started || !determined) return refuse(used);
 
     // Robust solve on all poses, then drop the poses that stay far off.
     std::unique_ptr<State<Model>> cur =
-        solve<Model>(start, d_, used, Loss::kCauchy, set_.cauchy_scale, set_);
+        solve<Model>(start, poses_, used, Loss::kCauchy, settings_.cauchy_scale, settings_);
     if (!cur->converged) return no_convergence();
     std::vector<std::size_t> dropped;
     double scatter = 1.0;
@@ -620,16 +620,17 @@ class Engine {
                   "column right?)");
     }
     if (!enough_equations(used.size()) ||
-        !diagnose<Model>(cur->p.data(), d_, used, set_, false, &diag_)) {
+        !diagnose<Model>(cur->p.data(), poses_, used, settings_, false, &diag_)) {
       return refuse(used);
     }
 
     // Final solve: Huber, quadratic for every pose that fits.
     std::unique_ptr<State<Model>> fin =
-        solve<Model>(*cur, d_, used, Loss::kHuber, set_.huber_k * scatter, set_);
+        solve<Model>(*cur, poses_, used, Loss::kHuber, settings_.huber_k * scatter, settings_);
     if (!fin->converged) return no_convergence();
-    if (!diagnose<Model>(fin->p.data(), d_, used, set_, set_.full, &diag_)) return refuse(used);
-    if (!set_.full) return trial_result(*fin, used, std::move(dropped));
+    if (!diagnose<Model>(fin->p.data(), poses_, used, settings_, settings_.full, &diag_))
+      return refuse(used);
+    if (!settings_.full) return trial_result(*fin, used, std::move(dropped));
     return full_result(*fin, used, std::move(dropped));
   }
 
@@ -661,7 +662,7 @@ class Engine {
 
   // Too few equations: the geometry may be fine, the count is not.
   Outcome too_few_poses() {
-    const std::size_t n = d_.size();
+    const std::size_t n = poses_.size();
     const int need = (params_ + Model::kChannels - 1) / Model::kChannels;
     return fail(StatusCode::kRankDeficient, "known-orientation: too few poses",
                 std::to_string(n) + " poses give " + std::to_string(n * Model::kChannels) +
@@ -679,7 +680,7 @@ class Engine {
       std::vector<double> z;
       std::vector<double> worst(used.size());
       for (std::size_t k = 0; k < used.size(); ++k) {
-        const auto r = residual(*cur, d_[used[k]], used[k]);
+        const auto r = residual(*cur, poses_[used[k]], used[k]);
         worst[k] = 0.0;
         for (double x : r) {
           z.push_back(x);
@@ -689,12 +690,12 @@ class Engine {
       scatter = robust_scatter(z, params_);
       std::vector<std::size_t> keep;
       for (std::size_t k = 0; k < used.size(); ++k) {
-        (worst[k] > set_.outlier_k * scatter ? dropped : keep).push_back(used[k]);
+        (worst[k] > settings_.outlier_k * scatter ? dropped : keep).push_back(used[k]);
       }
       if (keep.size() == used.size()) break;
       used = std::move(keep);
       if (!enough_equations(used.size())) break;
-      cur = solve<Model>(*cur, d_, used, Loss::kCauchy, set_.cauchy_scale, set_);
+      cur = solve<Model>(*cur, poses_, used, Loss::kCauchy, settings_.cauchy_scale, settings_);
       if (!cur->converged) return false;
     }
     return true;
@@ -705,7 +706,7 @@ class Engine {
                        std::vector<std::size_t> dropped) const {
     EngineResult<Model> out;
     out.p = fin.p;
-    out.fit.chi2 = total_chi2(fin, d_, used, set_.prior_sigma);
+    out.fit.chi2 = total_chi2(fin, poses_, used, settings_.prior_sigma);
     out.fit.dof = static_cast<int>(used.size()) * Model::kChannels - params_;
     out.fit.dropped = std::move(dropped);
     return out;
@@ -719,7 +720,7 @@ class Engine {
     co.num_threads = 1;
     ceres::Covariance cov(co);
     std::vector<const double*> blocks = {fin.p.data()};
-    if (set_.fit_temperature) blocks.push_back(fin.k.data());
+    if (settings_.fit_temperature) blocks.push_back(fin.k.data());
     std::vector<std::pair<const double*, const double*>> pairs;
     for (std::size_t a = 0; a < blocks.size(); ++a) {
       for (std::size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
@@ -728,8 +729,9 @@ class Engine {
       return fail(StatusCode::kRankDeficient, "known-orientation: singular covariance",
                   "the covariance is singular");
     }
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(params_, params_);
-    if (!cov.GetCovarianceMatrix(blocks, c.data())) {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> covariance(params_,
+                                                                                      params_);
+    if (!cov.GetCovarianceMatrix(blocks, covariance.data())) {
       return fail(StatusCode::kInternal, "known-orientation: covariance block missing",
                   "covariance block missing");
     }
@@ -737,13 +739,13 @@ class Engine {
     out.p = fin.p;
     out.k = fin.k;
     KnownOrientationFit& f = out.fit;
-    f.chi2 = total_chi2(fin, d_, used, set_.prior_sigma);
+    f.chi2 = total_chi2(fin, poses_, used, settings_.prior_sigma);
     f.dof = static_cast<int>(used.size()) * Model::kChannels - params_;
-    split_chi2(fin, d_, used, params_, f);
-    f.covariance_scale = covariance_factor(set_.scaling, f.chi2, f.dof);
-    f.covariance = f.covariance_scale * Eigen::MatrixXd(c);
-    f.orientation_sigma_deg = set_.prior_sigma / kDeg;
-    pose_statistics(fin, d_, used, f);
+    split_chi2(fin, poses_, used, params_, f);
+    f.covariance_scale = covariance_factor(settings_.scaling, f.chi2, f.dof);
+    f.covariance = f.covariance_scale * Eigen::MatrixXd(covariance);
+    f.orientation_sigma_deg = settings_.prior_sigma / kDeg;
+    pose_statistics(fin, poses_, used, f);
     f.dropped = std::move(dropped);
     f.poses_used = used.size();
     f.diagnostics = diag_;
@@ -751,8 +753,8 @@ class Engine {
     return out;
   }
 
-  const std::vector<PoseData>& d_;
-  const Settings& set_;
+  const std::vector<PoseData>& poses_;
+  const Settings& settings_;
   const char* what_;
   KnownOrientationDiagnostics* diagnostics_;
   int params_;  // solved: the model's, and the temperature coefficients when fitted

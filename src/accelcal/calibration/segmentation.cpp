@@ -579,49 +579,50 @@ struct Normalised {
 Normalised normalise(const Eigen::Ref<const Eigen::MatrixXd>& readings,
                      const SegmentationOptions& options) {
   const Eigen::Index k = readings.cols();
-  Normalised nr;
-  ReadingScale& rs = nr.rs;
+  Normalised norm;
+  ReadingScale& rs = norm.rs;
   rs = options.reading_scale ? *options.reading_scale : estimate_reading_scale(readings);
   const bool clipping = std::isfinite(options.clip_low) || std::isfinite(options.clip_high);
   if (clipping) {
     rs.centre.setConstant(median(std::vector<double>(rs.centre.data(), rs.centre.data() + k)));
   }
-  nr.x = (readings.rowwise() - rs.centre.transpose()) / rs.scale;
-  if (!nr.x.allFinite() || !std::isfinite(rs.scale)) {
+  norm.x = (readings.rowwise() - rs.centre.transpose()) / rs.scale;
+  if (!norm.x.allFinite() || !std::isfinite(rs.scale)) {
     // Readings near the double range overflow a difference: scale them only.
     rs.centre.setZero();
     rs.scale = std::max(1.0, readings.cwiseAbs().maxCoeff());
     rs.step.setZero();
-    nr.x = readings / rs.scale;
+    norm.x = readings / rs.scale;
   }
-  nr.step = rs.step / rs.scale;
-  nr.origin =
+  norm.step = rs.step / rs.scale;
+  norm.origin =
       ((options.zero_reading.size() == k ? options.zero_reading : Eigen::VectorXd::Zero(k)) -
        rs.centre) /
       rs.scale;
   for (Eigen::Index a = 0; a < k; ++a) {
-    if (nr.step[a] > 0.0 && (nr.resolution == 0.0 || nr.step[a] < nr.resolution)) {
-      nr.resolution = nr.step[a];
+    if (norm.step[a] > 0.0 && (norm.resolution == 0.0 || norm.step[a] < norm.resolution)) {
+      norm.resolution = norm.step[a];
     }
   }
-  nr.clip_low = (options.clip_low - rs.centre[0]) / rs.scale;
-  nr.clip_high = (options.clip_high - rs.centre[0]) / rs.scale;
-  return nr;
+  norm.clip_low = (options.clip_low - rs.centre[0]) / rs.scale;
+  norm.clip_high = (options.clip_high - rs.centre[0]) / rs.scale;
+  return norm;
 }
 
 // The still intervals: the detector's, and those it finds between them.
-Result<std::vector<Interval>> detect_still(const Eigen::VectorXd& t, const Normalised& nr,
+Result<std::vector<Interval>> detect_still(const Eigen::VectorXd& t, const Normalised& norm,
                                            const SegmentationOptions& options, bool collapse) {
-  const Eigen::Index k = nr.x.cols();
-  const double lo = nr.clip_low, hi = nr.clip_high, res = nr.resolution;
+  const Eigen::Index k = norm.x.cols();
+  const double lo = norm.clip_low, hi = norm.clip_high, res = norm.resolution;
   auto detect_in = [&](const Eigen::VectorXd& tt, const Eigen::MatrixXd& xx) {
     return k == 1   ? detect<1>(tt, xx, options, lo, hi, res, collapse)
            : k == 2 ? detect<2>(tt, xx, options, lo, hi, res, collapse)
                     : detect<3>(tt, xx, options, lo, hi, res, collapse);
   };
-  Result<std::vector<Interval>> found = detect_in(t, nr.x);
+  Result<std::vector<Interval>> found = detect_in(t, norm.x);
   if (!found) return found.status();
-  if (Status s = detect_between(t, nr.x, nr.step, options.min_still_duration, detect_in, *found);
+  if (Status s =
+          detect_between(t, norm.x, norm.step, options.min_still_duration, detect_in, *found);
       !s.ok())
     return s;
   return found;
@@ -675,11 +676,11 @@ bool quiet_between(const Eigen::MatrixXd& x, const Interval& p0, const Interval&
 // orientation within a window): merge pieces that overlap or are less
 // than a window apart and whose means agree within a degree, so that the
 // pose is reported once and its swing is fitted over its whole settling.
-std::vector<Interval> merge_pieces(const Eigen::VectorXd& t, const Normalised& nr,
+std::vector<Interval> merge_pieces(const Eigen::VectorXd& t, const Normalised& norm,
                                    double min_still_duration, const std::vector<Interval>& found) {
   constexpr Eigen::Index kWindow = StaticDetector<double, 1>::window;
-  const Eigen::MatrixXd& x = nr.x;
-  const Eigen::VectorXd& origin = nr.origin;
+  const Eigen::MatrixXd& x = norm.x;
+  const Eigen::VectorXd& origin = norm.origin;
   std::vector<Interval> merged;
   for (Interval iv : found) {
     if (!merged.empty() && iv.first > merged.back().second) {
@@ -720,11 +721,11 @@ std::vector<Interval> merge_pieces(const Eigen::VectorXd& t, const Normalised& n
 struct Recording {
   const Eigen::VectorXd& t;
   const Eigen::Ref<const Eigen::MatrixXd>& readings;
-  const Normalised& nr;
+  const Normalised& norm;
   const SegmentationOptions& options;
   bool collapse;
 
-  const Eigen::MatrixXd& x() const { return nr.x; }
+  const Eigen::MatrixXd& x() const { return norm.x; }
   bool pinned(Eigen::Index i, Eigen::Index a) const {
     return readings(i, a) <= options.clip_low || readings(i, a) >= options.clip_high;
   }
@@ -751,72 +752,74 @@ struct PoseSamples {
 PoseSamples find_glitches(const Recording& rec, const Interval& iv) {
   const Eigen::MatrixXd& x = rec.x();
   const Eigen::Index k = x.cols();
-  PoseSamples s;
-  s.i0 = static_cast<Eigen::Index>(iv.first);
-  s.i1 = static_cast<Eigen::Index>(iv.second);
-  const Eigen::Index len = s.i1 - s.i0 + 1;
-  s.med.resize(k);
-  s.white.resize(k);
+  PoseSamples samples;
+  samples.i0 = static_cast<Eigen::Index>(iv.first);
+  samples.i1 = static_cast<Eigen::Index>(iv.second);
+  const Eigen::Index len = samples.i1 - samples.i0 + 1;
+  samples.med.resize(k);
+  samples.white.resize(k);
   std::vector<double> v(static_cast<std::size_t>(len));
   std::vector<double> d(static_cast<std::size_t>(len - 1));
   for (Eigen::Index a = 0; a < k; ++a) {
-    for (Eigen::Index i = 0; i < len; ++i) v[static_cast<std::size_t>(i)] = x(s.i0 + i, a);
+    for (Eigen::Index i = 0; i < len; ++i) v[static_cast<std::size_t>(i)] = x(samples.i0 + i, a);
     for (Eigen::Index i = 1; i < len; ++i) {
-      d[static_cast<std::size_t>(i - 1)] = std::abs(x(s.i0 + i, a) - x(s.i0 + i - 1, a));
+      d[static_cast<std::size_t>(i - 1)] =
+          std::abs(x(samples.i0 + i, a) - x(samples.i0 + i - 1, a));
     }
-    s.med[a] = median(v);
-    s.white[a] = white_noise(d, rec.nr.step[a]);
+    samples.med[a] = median(v);
+    samples.white[a] = white_noise(d, rec.norm.step[a]);
   }
-  s.bad.assign(static_cast<std::size_t>(len), 0);
+  samples.bad.assign(static_cast<std::size_t>(len), 0);
   for (Eigen::Index i = 0; i < len; ++i) {
-    s.bad[static_cast<std::size_t>(i)] =
-        hampel_glitch(x, s.i0 + i, s.i0, s.i1, s.white, rec.options.glitch_k, rec.collapse);
+    samples.bad[static_cast<std::size_t>(i)] =
+        hampel_glitch(x, samples.i0 + i, samples.i0, samples.i1, samples.white,
+                      rec.options.glitch_k, rec.collapse);
   }
-  return s;
+  return samples;
 }
 
 // The pose's plain mean over the samples kept (glitches left out), its noise
 // and σ; false with fewer than two samples.
-bool plain_mean(const Recording& rec, PoseSamples& s, RecordedPose& pose) {
+bool plain_mean(const Recording& rec, PoseSamples& samples, RecordedPose& pose) {
   const Eigen::MatrixXd& x = rec.x();
   const Eigen::Index k = x.cols();
-  const Eigen::Index len = s.i1 - s.i0 + 1;
+  const Eigen::Index len = samples.i1 - samples.i0 + 1;
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(k), sum2 = Eigen::VectorXd::Zero(k);
-  s.kept.reserve(static_cast<std::size_t>(len));
+  samples.kept.reserve(static_cast<std::size_t>(len));
   for (Eigen::Index i = 0; i < len; ++i) {
-    if (s.bad[static_cast<std::size_t>(i)]) {
+    if (samples.bad[static_cast<std::size_t>(i)]) {
       ++pose.glitches;
       continue;
     }
-    s.kept.push_back(s.i0 + i);
+    samples.kept.push_back(samples.i0 + i);
     for (Eigen::Index a = 0; a < k; ++a) {
-      if (rec.pinned(s.i0 + i, a)) ++pose.saturated[static_cast<std::size_t>(a)];
+      if (rec.pinned(samples.i0 + i, a)) ++pose.saturated[static_cast<std::size_t>(a)];
     }
-    const Eigen::VectorXd d = x.row(s.i0 + i).transpose() - s.med;
+    const Eigen::VectorXd d = x.row(samples.i0 + i).transpose() - samples.med;
     sum += d;
     sum2 += d.cwiseProduct(d);
     ++pose.samples;
   }
   if (pose.samples < 2) return false;
-  s.m = static_cast<double>(pose.samples);
-  const double m = s.m;
+  samples.m = static_cast<double>(pose.samples);
+  const double m = samples.m;
   const Eigen::VectorXd mean_d = sum / m;
-  pose.mean = s.med + mean_d;
+  pose.mean = samples.med + mean_d;
   pose.noise = ((sum2 - m * mean_d.cwiseProduct(mean_d)) / (m - 1.0)).cwiseMax(0.0).cwiseSqrt();
-  s.stat.resize(k);
-  s.floors.resize(k);
+  samples.stat.resize(k);
+  samples.floors.resize(k);
   for (Eigen::Index a = 0; a < k; ++a) {
-    s.stat[a] = batch_sigma(x, s.kept, a, pose.noise[a]);
-    s.floors[a] = sigma_floor(pose.noise[a], rec.nr.step[a]);
+    samples.stat[a] = batch_sigma(x, samples.kept, a, pose.noise[a]);
+    samples.floors[a] = sigma_floor(pose.noise[a], rec.norm.step[a]);
   }
-  pose.mean_sigma = s.stat.cwiseMax(s.floors);
-  set_mean_cov(pose, batch_cov(x, s.kept), white_cov(x, s.kept, 0, m), s.floors);
+  pose.mean_sigma = samples.stat.cwiseMax(samples.floors);
+  set_mean_cov(pose, batch_cov(x, samples.kept), white_cov(x, samples.kept, 0, m), samples.floors);
   if (k == 3) {
     // (Within the samples' range: a pull beyond it is no tremor's.)
-    pose.mean += rotation_pull(x, s.kept, pose.mean - rec.nr.origin);
+    pose.mean += rotation_pull(x, samples.kept, pose.mean - rec.norm.origin);
     for (Eigen::Index a = 0; a < k; ++a) {
-      double lo = x(s.kept.front(), a), hi = lo;
-      for (Eigen::Index i : s.kept) {
+      double lo = x(samples.kept.front(), a), hi = lo;
+      for (Eigen::Index i : samples.kept) {
         lo = std::min(lo, x(i, a));
         hi = std::max(hi, x(i, a));
       }
@@ -833,11 +836,11 @@ struct SettledRest {
   double n = 0.0;
 };
 
-SettledRest settled_rest(const Recording& rec, const PoseSamples& s, Eigen::Index iw) {
+SettledRest settled_rest(const Recording& rec, const PoseSamples& samples, Eigen::Index iw) {
   SettledRest rest;
   rest.sum = Eigen::VectorXd::Zero(rec.x().cols());
-  for (Eigen::Index i = iw + 1; i <= s.i1; ++i) {
-    if (s.bad[static_cast<std::size_t>(i - s.i0)] != 0) continue;
+  for (Eigen::Index i = iw + 1; i <= samples.i1; ++i) {
+    if (samples.bad[static_cast<std::size_t>(i - samples.i0)] != 0) continue;
     rest.sum += rec.x().row(i).transpose();
     rest.n += 1.0;
   }
@@ -846,14 +849,14 @@ SettledRest settled_rest(const Recording& rec, const PoseSamples& s, Eigen::Inde
 
 // The samples [j0, iw] of a look-back window that are no glitch (before the
 // pose, tested against the window); true when one is pinned at a clip limit.
-bool window_samples(const Recording& rec, const PoseSamples& s, Eigen::Index j0, Eigen::Index iw,
-                    std::vector<Eigen::Index>* keep) {
+bool window_samples(const Recording& rec, const PoseSamples& samples, Eigen::Index j0,
+                    Eigen::Index iw, std::vector<Eigen::Index>* keep) {
   keep->reserve(static_cast<std::size_t>(iw - j0 + 1));
   bool clipped = false;
   for (Eigen::Index i = j0; i <= iw; ++i) {
-    const bool glitch = i >= s.i0 ? s.bad[static_cast<std::size_t>(i - s.i0)] != 0
-                                  : hampel_glitch(rec.x(), i, j0, s.i1, s.white,
-                                                  rec.options.glitch_k, rec.collapse);
+    const bool glitch = i >= samples.i0 ? samples.bad[static_cast<std::size_t>(i - samples.i0)] != 0
+                                        : hampel_glitch(rec.x(), i, j0, samples.i1, samples.white,
+                                                        rec.options.glitch_k, rec.collapse);
     if (glitch) continue;
     keep->push_back(i);
     for (Eigen::Index a = 0; a < rec.x().cols(); ++a) clipped = clipped || rec.pinned(i, a);
@@ -883,9 +886,9 @@ bool radial_pull(const TransientFit& f, const Eigen::VectorXd& ft, double gnorm,
 
 // The pose's mean and σ from the fit f over the blocks of `per` samples
 // (with the radial pull added back along gvec) and the settled rest.
-void adopt_fit(const Recording& rec, const PoseSamples& s, const TransientFit& f, const Blocks& fb,
-               std::size_t per, const SettledRest& rest, const Eigen::VectorXd& gvec, double gnorm,
-               double radial_bias, RecordedPose& pose) {
+void adopt_fit(const Recording& rec, const PoseSamples& samples, const TransientFit& f,
+               const Blocks& fb, std::size_t per, const SettledRest& rest,
+               const Eigen::VectorXd& gvec, double gnorm, double radial_bias, RecordedPose& pose) {
   const Eigen::MatrixXd& x = rec.x();
   const Eigen::Index k = x.cols();
   Eigen::VectorXd before_floor(k);
@@ -895,11 +898,11 @@ void adopt_fit(const Recording& rec, const PoseSamples& s, const TransientFit& f
     // The fit's σ assumes independent blocks: widened by what batch
     // means show of correlation beyond them once settled; the rest's
     // per-row σ by what they show beyond a row (repeated rows).
-    const SettledNoise settled = settled_noise(x, s.kept, a);
+    const SettledNoise settled = settled_noise(x, samples.kept, a);
     const double per_sample =
-        settled.per_sample > 0.0 ? settled.per_sample : s.stat[a] * std::sqrt(s.m);
-    const double sigma =
-        f.axes[static_cast<std::size_t>(a)].offset_sigma * block_widen(rec.t, x, s.kept, per, a);
+        settled.per_sample > 0.0 ? settled.per_sample : samples.stat[a] * std::sqrt(samples.m);
+    const double sigma = f.axes[static_cast<std::size_t>(a)].offset_sigma *
+                         block_widen(rec.t, x, samples.kept, per, a);
     pose.mean[a] = o;
     pose.mean_sigma[a] = sigma;
     // With the settled rest: inverse-variance weighted (its σ from the
@@ -910,10 +913,10 @@ void adopt_fit(const Recording& rec, const PoseSamples& s, const TransientFit& f
       pose.mean_sigma[a] = 1.0 / std::sqrt(wf + wr);
     }
     before_floor[a] = pose.mean_sigma[a];
-    pose.mean_sigma[a] = std::max(pose.mean_sigma[a], s.floors[a]);
+    pose.mean_sigma[a] = std::max(pose.mean_sigma[a], samples.floors[a]);
   }
   set_mean_cov(pose, at_correlation(before_floor, correlation(fit_residuals(f, fb.t, fb.x))),
-               white_cov(x, s.kept, s.kept.size() / 2, s.m), s.floors);
+               white_cov(x, samples.kept, samples.kept.size() / 2, samples.m), samples.floors);
 }
 
 enum class Lookback { kLonger, kStop };
@@ -921,8 +924,8 @@ enum class Lookback { kLonger, kStop };
 // One look-back window [j0, iw] (its samples `keep`): fits the swing with the
 // pose and adopts the fit when it explains the data to noise. kStop when no
 // longer look-back can do better.
-Lookback try_window(const Recording& rec, const PoseSamples& s, Eigen::Index j0, Eigen::Index iw,
-                    const std::vector<Eigen::Index>& keep, const SettledRest& rest,
+Lookback try_window(const Recording& rec, const PoseSamples& samples, Eigen::Index j0,
+                    Eigen::Index iw, const std::vector<Eigen::Index>& keep, const SettledRest& rest,
                     RecordedPose& pose) {
   const Eigen::VectorXd& t = rec.t;
   const SegmentationOptions& options = rec.options;
@@ -934,7 +937,7 @@ Lookback try_window(const Recording& rec, const PoseSamples& s, Eigen::Index j0,
   if (fb.t.size() < 10) return Lookback::kLonger;
   TransientFitOptions fit_options = options.fit;
   const Eigen::VectorXd lim =
-      residual_limits(t, rec.x(), s.kept, per, s.white, options.max_fit_rms_ratio);
+      residual_limits(t, rec.x(), samples.kept, per, samples.white, options.max_fit_rms_ratio);
   const std::vector<double> limits(lim.data(), lim.data() + lim.size());
   // (A limit of 0 would refuse every fit: no limit where the noise is 0.)
   if (lim.minCoeff() > 0.0) fit_options.max_residual_rms = limits;
@@ -955,11 +958,11 @@ Lookback try_window(const Recording& rec, const PoseSamples& s, Eigen::Index j0,
   if (!f || !f->oscillation() || !fits) {
     return pose.transient_fitted || far ? Lookback::kStop : Lookback::kLonger;
   }
-  const Eigen::VectorXd gvec = pose.mean - rec.nr.origin;
+  const Eigen::VectorXd gvec = pose.mean - rec.norm.origin;
   const double gnorm = rec.x().cols() >= 2 ? gvec.norm() : 0.0;
   double radial_bias = 0.0;
   if (!radial_pull(*f, fb.t, gnorm, &radial_bias)) return Lookback::kStop;
-  adopt_fit(rec, s, *f, fb, per, rest, gvec, gnorm, radial_bias, pose);
+  adopt_fit(rec, samples, *f, fb, per, rest, gvec, gnorm, radial_bias, pose);
   pose.transient_fitted = true;
   pose.settle_begin = t[j0];
   return Lookback::kLonger;
@@ -969,16 +972,17 @@ Lookback try_window(const Recording& rec, const PoseSamples& s, Eigen::Index j0,
 // look-back, and keep the longest fit that still explains the data to
 // noise (a longer one that fails has reached the hand's motion); else a
 // creep. prev_last: the previous pose's last sample.
-void fit_settling(const Recording& rec, const PoseSamples& s, Eigen::Index prev_last,
+void fit_settling(const Recording& rec, const PoseSamples& samples, Eigen::Index prev_last,
                   RecordedPose& pose) {
   const Eigen::VectorXd& t = rec.t;
   const SegmentationOptions& options = rec.options;
-  const Eigen::Index i0 = s.i0;
+  const Eigen::Index i0 = samples.i0;
   // The fit's window ends fit_window into the pose; the settled rest is
   // averaged (its samples are independent of the window's).
-  const auto iw = std::min(s.i1, std::max(i0 + 10, static_cast<Eigen::Index>(index_at_or_after(
-                                                       t, t[i0] + options.fit_window))));
-  const SettledRest rest = settled_rest(rec, s, iw);
+  const auto iw =
+      std::min(samples.i1, std::max(i0 + 10, static_cast<Eigen::Index>(index_at_or_after(
+                                                 t, t[i0] + options.fit_window))));
+  const SettledRest rest = settled_rest(rec, samples, iw);
   Eigen::Index tried = -1;
   for (double frac : {0.0, 0.1, 0.25, 0.5, 1.0}) {
     const double from = t[i0] - frac * options.max_settle_lookback;
@@ -991,10 +995,11 @@ void fit_settling(const Recording& rec, const PoseSamples& s, Eigen::Index prev_
     std::vector<Eigen::Index> keep;
     // A swing cut off at the full scale is not the model's sinusoid: no
     // fit (a longer look-back holds the same samples), the plain mean.
-    if (window_samples(rec, s, j0, iw, &keep)) break;
-    if (try_window(rec, s, j0, iw, keep, rest, pose) == Lookback::kStop) break;
+    if (window_samples(rec, samples, j0, iw, &keep)) break;
+    if (try_window(rec, samples, j0, iw, keep, rest, pose) == Lookback::kStop) break;
   }
-  if (!pose.transient_fitted && creep_mean(t, rec.x(), s.kept, options, s.white, s.floors, pose)) {
+  if (!pose.transient_fitted &&
+      creep_mean(t, rec.x(), samples.kept, options, samples.white, samples.floors, pose)) {
     pose.transient_fitted = true;
     pose.settle_begin = t[i0];
   }
@@ -1008,12 +1013,12 @@ bool measure_pose(const Recording& rec, const Interval& iv, Eigen::Index prev_la
   pose.last = iv.second;
   pose.t_begin = rec.t[static_cast<Eigen::Index>(iv.first)];
   pose.t_end = rec.t[static_cast<Eigen::Index>(iv.second)];
-  PoseSamples s = find_glitches(rec, iv);
-  if (!plain_mean(rec, s, pose)) return false;
+  PoseSamples samples = find_glitches(rec, iv);
+  if (!plain_mean(rec, samples, pose)) return false;
   if (rec.options.fit_transients && rec.options.max_settle_lookback > 0.0) {
-    fit_settling(rec, s, prev_last, pose);
+    fit_settling(rec, samples, prev_last, pose);
   }
-  const ReadingScale& rs = rec.nr.rs;
+  const ReadingScale& rs = rec.norm.rs;
   pose.mean = rs.centre + rs.scale * pose.mean;
   pose.noise *= rs.scale;
   pose.mean_sigma *= rs.scale;
@@ -1056,14 +1061,14 @@ Result<std::vector<RecordedPose>> segment_recording(
     const Eigen::Ref<const Eigen::MatrixXd>& readings, const SegmentationOptions& options) {
   if (Status s = check_inputs(t_in, readings, options); !s.ok()) return s;
   const Eigen::VectorXd t = t_in;
-  const Normalised nr = normalise(readings, options);
-  const bool collapse = rows_repeat(nr.x);
-  Result<std::vector<Interval>> found = detect_still(t, nr, options, collapse);
+  const Normalised norm = normalise(readings, options);
+  const bool collapse = rows_repeat(norm.x);
+  Result<std::vector<Interval>> found = detect_still(t, norm, options, collapse);
   if (!found) return found.status();
-  const Recording rec{t, readings, nr, options, collapse};
+  const Recording rec{t, readings, norm, options, collapse};
   std::vector<RecordedPose> poses;
   Eigen::Index prev_last = -1;
-  for (const Interval& iv : merge_pieces(t, nr, options.min_still_duration, *found)) {
+  for (const Interval& iv : merge_pieces(t, norm, options.min_still_duration, *found)) {
     RecordedPose pose;
     if (!measure_pose(rec, iv, prev_last, pose)) continue;
     prev_last = static_cast<Eigen::Index>(iv.second);
