@@ -40,22 +40,6 @@ namespace {
 
 constexpr double kDeg = accelcal::impl::pi<double>() / 180.0;
 
-// --full-scale, as full_scale_text() validated it: "G" (±G), "LOW:HIGH", or
-// "none" (ignore the recording's).
-std::optional<io::FullScale> parse_full_scale(const std::string& text) {
-  if (text == "none") return std::nullopt;
-  io::FullScale fs;
-  const std::size_t colon = text.find(':');
-  if (colon == std::string::npos) {
-    fs.high = *parse_number(text);
-    fs.low = -fs.high;
-  } else {
-    fs.low = *parse_number(text.substr(0, colon));
-    fs.high = *parse_number(text.substr(colon + 1));
-  }
-  return fs;
-}
-
 // The summary rows of a 3-axis calibration: bias and scale per axis (both
 // methods report the same, and both are independent of the frame).
 void add_3axis_rows(const io::Calibration3& c, std::vector<Row>& rows) {
@@ -530,10 +514,10 @@ Outcome calibrate_poses(const std::vector<PoseEstimate>& poses, int axes, const 
 }
 
 int run_calibrate(const CalibrateOptions& o) {
-  const std::optional<io::FullScale> full_scale =
-      o.full_scale.empty() ? std::nullopt : parse_full_scale(o.full_scale);
+  std::optional<io::FullScale> full_scale;  // --full-scale, validated while parsing
+  const bool given = !o.full_scale.empty() && parse_full_scale(o.full_scale, &full_scale);
   io::Recording rec = read_input_recording(o.input, "calibrate", o.in);
-  if (!o.full_scale.empty()) rec.full_scale = full_scale;
+  if (given) rec.full_scale = full_scale;
   const std::string method = choose_method(rec, o);
 
   std::vector<std::string> warnings;

@@ -77,17 +77,25 @@ CLI::Validator word_or_non_negative(std::string word) {
       word + "|NUMBER>=0");
 }
 
+bool parse_full_scale(const std::string& text, std::optional<io::FullScale>* out) {
+  *out = std::nullopt;
+  if (text == "none") return true;
+  const std::size_t colon = text.find(':');
+  const std::optional<double> hi =
+      parse_number(colon == std::string::npos ? text : text.substr(colon + 1));
+  const std::optional<double> lo = colon == std::string::npos
+                                       ? std::optional<double>(hi ? -*hi : 0.0)
+                                       : parse_number(text.substr(0, colon));
+  if (!hi || !lo || !(*lo < *hi)) return false;
+  *out = io::FullScale{*lo, *hi};
+  return true;
+}
+
 CLI::Validator full_scale_text() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
-        if (text == "none") return {};
-        const std::size_t colon = text.find(':');
-        const std::optional<double> hi =
-            parse_number(colon == std::string::npos ? text : text.substr(colon + 1));
-        const std::optional<double> lo = colon == std::string::npos
-                                             ? std::optional<double>(hi ? -*hi : 0.0)
-                                             : parse_number(text.substr(0, colon));
-        if (hi && lo && *lo < *hi) return {};
+        std::optional<io::FullScale> limits;
+        if (parse_full_scale(text, &limits)) return {};
         return "must be G (readings pin at +-G), LOW:HIGH or none, in the readings' unit, not '" +
                text + "'";
       },

@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "accelcal/io/recording.hpp"
+
 namespace accelcal::tool {
 
 /// A finite number; the message names what is wanted ("a positive number").
@@ -35,7 +37,12 @@ CLI::Validator positive_at_most(double max, std::string what);
 /// An integer from `lo` to `hi`: "must be <what>, not 'x'".
 CLI::Validator integer_in(long long lo, long long hi, std::string what);
 
-/// --full-scale: "G" (±G), "LOW:HIGH" with LOW < HIGH, or "none".
+/// --full-scale's text: "G" (±G) or "LOW:HIGH" with LOW < HIGH gives the
+/// limits, "none" gives nullopt (ignore the recording's); false when it is
+/// neither.
+bool parse_full_scale(const std::string& text, std::optional<io::FullScale>* out);
+
+/// --full-scale: what parse_full_scale takes.
 CLI::Validator full_scale_text();
 
 // --- implementation ----------------------------------------------------------
