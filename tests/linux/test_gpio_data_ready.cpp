@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "accelcal/linux/gpio_data_ready.hpp"
+#include "opened.hpp"
 
 namespace accelcal::linux_drivers {
 namespace {
@@ -21,6 +22,7 @@ namespace {
 using std::chrono::microseconds;
 using std::chrono::milliseconds;
 using ::testing::HasSubstr;
+using testing::Opened;
 
 struct FakeGpiodState {
   int open_result = 0;
@@ -80,29 +82,46 @@ class GpioTest : public ::testing::Test {
 };
 
 TEST(GpioLineSpec, ParsesPathAndLabel) {
-  GpioLineSpec spec;
-  ASSERT_TRUE(parse_gpio_line_spec("/dev/gpiochip0:17", &spec).ok());
-  EXPECT_EQ(spec.chip, "/dev/gpiochip0");
-  EXPECT_EQ(spec.offset, 17u);
-  EXPECT_FALSE(spec.by_label());
-  ASSERT_TRUE(parse_gpio_line_spec("pinctrl-rp1:4", &spec).ok());
-  EXPECT_EQ(spec.chip, "pinctrl-rp1");
-  EXPECT_EQ(spec.offset, 4u);
-  EXPECT_TRUE(spec.by_label());
+  Expected<GpioLineSpec> spec = parse_gpio_line_spec("/dev/gpiochip0:17");
+  ASSERT_TRUE(spec.ok()) << spec.error().message();
+  EXPECT_EQ(spec->chip, "/dev/gpiochip0");
+  EXPECT_EQ(spec->offset, 17u);
+  EXPECT_FALSE(spec->by_label());
+  spec = parse_gpio_line_spec("pinctrl-rp1:4");
+  ASSERT_TRUE(spec.ok()) << spec.error().message();
+  EXPECT_EQ(spec->chip, "pinctrl-rp1");
+  EXPECT_EQ(spec->offset, 4u);
+  EXPECT_TRUE(spec->by_label());
   // The last ':' splits, so a label with a colon still works.
-  ASSERT_TRUE(parse_gpio_line_spec("gpio-brcmstb@107d508500:x:0", &spec).ok());
-  EXPECT_EQ(spec.chip, "gpio-brcmstb@107d508500:x");
+  spec = parse_gpio_line_spec("gpio-brcmstb@107d508500:x:0");
+  ASSERT_TRUE(spec.ok()) << spec.error().message();
+  EXPECT_EQ(spec->chip, "gpio-brcmstb@107d508500:x");
 }
 
-TEST(GpioLineSpec, RefusesMalformed) {
-  GpioLineSpec spec;
+TEST(GpioLineSpec, RefusesMalformedAndSaysWhy) {
   for (const char* bad : {"", "17", ":17", "pinctrl-rp1:", "chip:1x", "chip:-1", "chip:99999"}) {
-    EXPECT_EQ(parse_gpio_line_spec(bad, &spec).code(), StatusCode::kInvalidArgument) << bad;
+    const Expected<GpioLineSpec> spec = parse_gpio_line_spec(bad);
+    ASSERT_FALSE(spec.ok()) << bad;
+    EXPECT_EQ(spec.error().code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_THAT(spec.error().message(), HasSubstr(std::string("'") + bad + "'"));
+    EXPECT_THAT(spec.error().message(), HasSubstr("expected CHIP:LINE, e.g. /dev/gpiochip0:17"));
   }
+  EXPECT_THAT(parse_gpio_line_spec("chip:1x").error().message(), HasSubstr("not a number"));
+  EXPECT_THAT(parse_gpio_line_spec("chip:99999").error().message(), HasSubstr("too large"));
+}
+
+TEST_F(GpioTest, AFailedOpenReportsThroughItsErrorNotLastError) {
+  // last_error() is the story of a failed wait_edge() (a core Status cannot
+  // carry one); open() hands its own back.
+  state.open_result = -ENOENT;
+  const Expected<void> opened = line.open({"pinctrl-rp1", 17});
+  ASSERT_FALSE(opened.ok());
+  EXPECT_THAT(opened.error().message(), HasSubstr("gpiodetect"));
+  EXPECT_EQ(line.last_error(), "");
 }
 
 TEST_F(GpioTest, OpensByLabelAndRequestsRisingEdges) {
-  ASSERT_TRUE(line.open({"pinctrl-rp1", 17}).ok()) << line.last_error();
+  ASSERT_TRUE(Opened(line.open({"pinctrl-rp1", 17})));
   EXPECT_TRUE(line.is_open());
   EXPECT_EQ(state.opened_chip, "pinctrl-rp1");
   EXPECT_TRUE(state.opened_by_label);
@@ -112,45 +131,49 @@ TEST_F(GpioTest, OpensByLabelAndRequestsRisingEdges) {
 }
 
 TEST_F(GpioTest, OpensByPath) {
-  ASSERT_TRUE(line.open({"/dev/gpiochip0", 4}, "accelcal-test").ok());
+  ASSERT_TRUE(Opened(line.open({"/dev/gpiochip0", 4}, "accelcal-test")));
   EXPECT_FALSE(state.opened_by_label);
   EXPECT_EQ(state.consumer, "accelcal-test");
 }
 
 TEST_F(GpioTest, NoSuchLabel) {
   state.open_result = -ENOENT;
-  const Status s = line.open({"pinctrl-rp1", 17});
-  EXPECT_EQ(s.code(), StatusCode::kUnavailable);
-  EXPECT_STREQ(s.message(), "gpio: no such chip");
-  EXPECT_THAT(line.last_error(), HasSubstr("no GPIO chip labelled 'pinctrl-rp1'"));
-  EXPECT_THAT(line.last_error(), HasSubstr("gpiodetect"));
+  const Expected<void> s = line.open({"pinctrl-rp1", 17});
+  EXPECT_EQ(s.status().code(), StatusCode::kUnavailable);
+  EXPECT_STREQ(s.status().message(), "gpio: no such chip");
+  EXPECT_THAT(s.error().message(), HasSubstr("no GPIO chip labelled 'pinctrl-rp1'"));
+  EXPECT_THAT(s.error().message(), HasSubstr("gpiodetect"));
   EXPECT_FALSE(line.is_open());
 }
 
 TEST_F(GpioTest, PermissionDeniedNamesTheGpioGroup) {
   state.open_result = -EACCES;
-  EXPECT_EQ(line.open({"/dev/gpiochip0", 17}).code(), StatusCode::kUnavailable);
-  EXPECT_THAT(line.last_error(), HasSubstr("GPIO chip /dev/gpiochip0: permission denied"));
-  EXPECT_THAT(line.last_error(), HasSubstr("'gpio' group"));
+  const Expected<void> opened = line.open({"/dev/gpiochip0", 17});
+  EXPECT_EQ(opened.status().code(), StatusCode::kUnavailable);
+  EXPECT_THAT(opened.error().message(), HasSubstr("GPIO chip /dev/gpiochip0: permission denied"));
+  EXPECT_THAT(opened.error().message(), HasSubstr("'gpio' group"));
 }
 
 TEST_F(GpioTest, NotAGpioChip) {
   state.open_result = -ENOTTY;
-  EXPECT_EQ(line.open({"/dev/null", 0}).code(), StatusCode::kUnavailable);
-  EXPECT_THAT(line.last_error(), HasSubstr("/dev/null is not a GPIO chip"));
+  const Expected<void> opened = line.open({"/dev/null", 0});
+  EXPECT_EQ(opened.status().code(), StatusCode::kUnavailable);
+  EXPECT_THAT(opened.error().message(), HasSubstr("/dev/null is not a GPIO chip"));
 }
 
 TEST_F(GpioTest, OffsetBeyondTheChip) {
   state.lines = 54;
-  EXPECT_EQ(line.open({"/dev/gpiochip0", 54}).code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(line.last_error(), HasSubstr("the chip has 54 lines (0-53)"));
+  const Expected<void> opened = line.open({"/dev/gpiochip0", 54});
+  EXPECT_EQ(opened.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(opened.error().message(), HasSubstr("the chip has 54 lines (0-53)"));
   EXPECT_GE(state.closes, 1);
 }
 
 TEST_F(GpioTest, LineInUse) {
   state.request_result = -EBUSY;
-  EXPECT_EQ(line.open({"/dev/gpiochip0", 17}).code(), StatusCode::kUnavailable);
-  EXPECT_THAT(line.last_error(), HasSubstr("line in use"));
+  const Expected<void> opened = line.open({"/dev/gpiochip0", 17});
+  EXPECT_EQ(opened.status().code(), StatusCode::kUnavailable);
+  EXPECT_THAT(opened.error().message(), HasSubstr("line in use"));
   EXPECT_FALSE(line.is_open());
 }
 
@@ -159,7 +182,7 @@ TEST_F(GpioTest, WaitBeforeOpenIsAPreconditionFailure) {
 }
 
 TEST_F(GpioTest, EdgeTimeoutAndErrors) {
-  ASSERT_TRUE(line.open({"pinctrl-rp1", 17}).ok());
+  ASSERT_TRUE(Opened(line.open({"pinctrl-rp1", 17})));
   state.wait_results = {1, 0, -EIO, 1};
   EXPECT_TRUE(line.wait_edge(milliseconds(10)).ok());
   EXPECT_EQ(state.last_wait, std::chrono::milliseconds(10));
@@ -177,7 +200,7 @@ TEST_F(GpioTest, EdgeTimeoutAndErrors) {
 }
 
 TEST_F(GpioTest, TimeoutsAreClamped) {
-  ASSERT_TRUE(line.open({"pinctrl-rp1", 17}).ok());
+  ASSERT_TRUE(Opened(line.open({"pinctrl-rp1", 17})));
   EXPECT_EQ(line.wait_edge(microseconds(-5)).code(), StatusCode::kDeadlineExceeded);
   EXPECT_EQ(state.last_wait.count(), 0);
   EXPECT_EQ(line.wait_edge(microseconds::max()).code(), StatusCode::kDeadlineExceeded);
@@ -188,27 +211,28 @@ TEST_F(GpioTest, TimeoutsAreClamped) {
 
 TEST(GpioReal, NoChipAtPath) {
   GpioDataReady line;
-  const Status s = line.open({"/dev/gpiochip-accelcal-test-none", 17});
-  EXPECT_EQ(s.code(), StatusCode::kUnavailable);
-  EXPECT_THAT(line.last_error(), HasSubstr("no GPIO chip /dev/gpiochip-accelcal-test-none"));
+  const Expected<void> s = line.open({"/dev/gpiochip-accelcal-test-none", 17});
+  EXPECT_EQ(s.status().code(), StatusCode::kUnavailable);
+  EXPECT_THAT(s.error().message(), HasSubstr("no GPIO chip /dev/gpiochip-accelcal-test-none"));
   EXPECT_FALSE(line.is_open());
   EXPECT_EQ(line.wait_edge(milliseconds(1)).code(), StatusCode::kFailedPrecondition);
 }
 
 TEST(GpioReal, NoChipWithLabel) {
   GpioDataReady line;
-  const Status s = line.open({"accelcal-test-no-such-label", 17});
-  EXPECT_EQ(s.code(), StatusCode::kUnavailable) << line.last_error();
-  EXPECT_THAT(line.last_error(), HasSubstr("no GPIO chip labelled 'accelcal-test-no-such-label'"));
+  const Expected<void> s = line.open({"accelcal-test-no-such-label", 17});
+  EXPECT_EQ(s.status().code(), StatusCode::kUnavailable) << s.error().message();
+  EXPECT_THAT(s.error().message(),
+              HasSubstr("no GPIO chip labelled 'accelcal-test-no-such-label'"));
 }
 
 TEST(GpioReal, FileThatIsNotAGpioChip) {
   GpioDataReady line;
-  const Status s = line.open({"/dev/null", 0});
-  EXPECT_EQ(s.code(), StatusCode::kUnavailable);
+  const Expected<void> s = line.open({"/dev/null", 0});
+  EXPECT_EQ(s.status().code(), StatusCode::kUnavailable);
   // libgpiod 1.6 says ENOTTY, 2.x ENODEV; either way the path is named.
-  EXPECT_THAT(line.last_error(), HasSubstr("/dev/null"));
-  EXPECT_THAT(line.last_error(),
+  EXPECT_THAT(s.error().message(), HasSubstr("/dev/null"));
+  EXPECT_THAT(s.error().message(),
               ::testing::AnyOf(HasSubstr("not a GPIO chip"), HasSubstr("no GPIO chip")));
 }
 

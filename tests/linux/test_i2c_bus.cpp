@@ -17,6 +17,7 @@
 #include "accelcal/drivers/clock.hpp"
 #include "accelcal/linux/i2c_bus.hpp"
 #include "fake_sys_calls.hpp"
+#include "opened.hpp"
 
 namespace accelcal::linux_drivers {
 namespace {
@@ -26,6 +27,7 @@ using std::chrono::milliseconds;
 using ::testing::ElementsAre;
 using testing::FakeSysCalls;
 using ::testing::HasSubstr;
+using testing::Opened;
 
 constexpr microseconds kTimeout = milliseconds(100);
 
@@ -37,7 +39,7 @@ class I2cBusTest : public ::testing::Test {
 };
 
 TEST_F(I2cBusTest, OpenUsesReadWriteCloexecAndChecksFuncs) {
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x53).ok()) << bus.last_error();
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x53)));
   ASSERT_EQ(sys.opens.size(), 1u);
   EXPECT_EQ(sys.opens[0].path, "/dev/i2c-1");
   EXPECT_EQ(sys.opens[0].flags, O_RDWR | O_CLOEXEC);
@@ -51,7 +53,7 @@ TEST_F(I2cBusTest, OpenUsesReadWriteCloexecAndChecksFuncs) {
 }
 
 TEST_F(I2cBusTest, ReadIsWriteThenRepeatedStartReadInOneTransaction) {
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x53).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x53)));
   sys.device_bytes = {0x01, 0x02, 0x03, 0x04, 0x05, 0x06};
   std::uint8_t out[6] = {};
   ASSERT_TRUE(bus.read_registers(0x32, out, sizeof out, kTimeout).ok()) << bus.last_error();
@@ -72,7 +74,7 @@ TEST_F(I2cBusTest, ReadIsWriteThenRepeatedStartReadInOneTransaction) {
 
 TEST_F(I2cBusTest, FirstByteIsSentVerbatim) {
   // LIS3DH: SUB(7) = 1 asks for auto-increment; the bus must not touch it.
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x18).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x18)));
   std::uint8_t out[6] = {};
   ASSERT_TRUE(bus.read_registers(0x80 | 0x28, out, sizeof out, kTimeout).ok());
   EXPECT_EQ(sys.i2c_transactions[0][0].addr, 0x18);
@@ -80,7 +82,7 @@ TEST_F(I2cBusTest, FirstByteIsSentVerbatim) {
 }
 
 TEST_F(I2cBusTest, WriteIsOneMessageWithRegisterThenData) {
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x68).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x68)));
   const std::uint8_t data[2] = {0x00, 0x18};
   ASSERT_TRUE(bus.write_registers(0x6B, data, 2, kTimeout).ok()) << bus.last_error();
   ASSERT_TRUE(write_register(bus, 0x1C, 0x08, kTimeout).ok());
@@ -99,7 +101,7 @@ TEST_F(I2cBusTest, WriteIsOneMessageWithRegisterThenData) {
 }
 
 TEST_F(I2cBusTest, SingleRegisterHelper) {
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x53).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x53)));
   sys.device_bytes = {0xE5};
   std::uint8_t id = 0;
   ASSERT_TRUE(read_register(bus, 0x00, &id, kTimeout).ok());
@@ -109,32 +111,42 @@ TEST_F(I2cBusTest, SingleRegisterHelper) {
 
 TEST_F(I2cBusTest, MissingDeviceNodeSaysEnableI2c) {
   sys.open_errors["/dev/i2c-1"] = -ENOENT;
-  const Status s = bus.open("/dev/i2c-1", 0x53);
-  EXPECT_EQ(s.code(), StatusCode::kUnavailable);
+  const Expected<void> s = bus.open("/dev/i2c-1", 0x53);
+  EXPECT_EQ(s.status().code(), StatusCode::kUnavailable);
   EXPECT_FALSE(bus.is_open());
-  EXPECT_THAT(bus.last_error(), HasSubstr("/dev/i2c-1: no such device"));
-  EXPECT_THAT(bus.last_error(), HasSubstr("ENOENT"));
-  EXPECT_THAT(bus.last_error(), HasSubstr("raspi-config"));
+  EXPECT_THAT(s.error().message(), HasSubstr("/dev/i2c-1: no such device"));
+  EXPECT_THAT(s.error().message(), HasSubstr("ENOENT"));
+  EXPECT_THAT(s.error().message(), HasSubstr("raspi-config"));
   EXPECT_TRUE(sys.requests.empty());
+}
+
+TEST_F(I2cBusTest, AFailedOpenReportsThroughItsErrorNotLastError) {
+  // last_error() is the story of a failed register operation (the RegisterBus
+  // Status is static text); open() hands its own back.
+  sys.open_errors["/dev/i2c-1"] = -ENOENT;
+  const Expected<void> opened = bus.open("/dev/i2c-1", 0x53);
+  ASSERT_FALSE(opened.ok());
+  EXPECT_THAT(opened.error().message(), HasSubstr("/dev/i2c-1: no such device"));
+  EXPECT_EQ(bus.last_error(), "");
 }
 
 TEST_F(I2cBusTest, PermissionDeniedNamesTheGroup) {
   sys.open_errors["/dev/i2c-1"] = -EACCES;
-  const Status s = bus.open("/dev/i2c-1", 0x53);
-  EXPECT_EQ(s.code(), StatusCode::kUnavailable);
-  EXPECT_STREQ(s.message(), "permission denied");
-  EXPECT_THAT(bus.last_error(), HasSubstr("/dev/i2c-1: permission denied"));
-  EXPECT_THAT(bus.last_error(), HasSubstr("'i2c' group"));
-  EXPECT_THAT(bus.last_error(), HasSubstr("udev"));
+  const Expected<void> s = bus.open("/dev/i2c-1", 0x53);
+  EXPECT_EQ(s.status().code(), StatusCode::kUnavailable);
+  EXPECT_STREQ(s.status().message(), "permission denied");
+  EXPECT_THAT(s.error().message(), HasSubstr("/dev/i2c-1: permission denied"));
+  EXPECT_THAT(s.error().message(), HasSubstr("'i2c' group"));
+  EXPECT_THAT(s.error().message(), HasSubstr("udev"));
 }
 
 TEST_F(I2cBusTest, AdapterWithoutPlainI2cIsRefusedAndClosed) {
   sys.i2c_funcs = I2C_FUNC_SMBUS_BYTE_DATA;  // SMBus only
-  const Status s = bus.open("/dev/i2c-1", 0x53);
-  EXPECT_EQ(s.code(), StatusCode::kUnsupported);
+  const Expected<void> s = bus.open("/dev/i2c-1", 0x53);
+  EXPECT_EQ(s.status().code(), StatusCode::kUnsupported);
   EXPECT_FALSE(bus.is_open());
   EXPECT_THAT(sys.closes, ElementsAre(3));
-  EXPECT_THAT(bus.last_error(), HasSubstr("I2C_FUNC_I2C"));
+  EXPECT_THAT(s.error().message(), HasSubstr("I2C_FUNC_I2C"));
 }
 
 TEST_F(I2cBusTest, NotAnI2cAdapter) {
@@ -143,28 +155,29 @@ TEST_F(I2cBusTest, NotAnI2cAdapter) {
     sys.i2c_funcs_error = -err;
     sys.closes.clear();
     const std::size_t opened = sys.opens.size();
-    const Status s = bus.open("/dev/null", 0x53);
-    EXPECT_EQ(s.code(), StatusCode::kUnsupported) << err;
-    EXPECT_THAT(bus.last_error(), HasSubstr("not an I2C adapter"));
+    const Expected<void> s = bus.open("/dev/null", 0x53);
+    EXPECT_EQ(s.status().code(), StatusCode::kUnsupported) << err;
+    EXPECT_THAT(s.error().message(), HasSubstr("not an I2C adapter"));
     EXPECT_EQ(sys.opens.size(), opened + 1);  // the file it opened is closed again
     EXPECT_EQ(sys.closes.size(), 1u);
   }
 }
 
 TEST_F(I2cBusTest, ReservedAddressesAreRefusedBeforeOpening) {
-  EXPECT_EQ(bus.open("/dev/i2c-1", 0x00).code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(bus.open("/dev/i2c-1", 0x78).code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(bus.open("/dev/i2c-1", 0x153).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(bus.open("/dev/i2c-1", 0x00).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(bus.open("/dev/i2c-1", 0x78).status().code(), StatusCode::kInvalidArgument);
+  const Expected<void> opened = bus.open("/dev/i2c-1", 0x153);
+  EXPECT_EQ(opened.status().code(), StatusCode::kInvalidArgument);
   EXPECT_TRUE(sys.opens.empty());
-  EXPECT_THAT(bus.last_error(), HasSubstr("0x153"));
-  EXPECT_TRUE(bus.open("/dev/i2c-1", 0x08).ok());
-  EXPECT_TRUE(bus.open("/dev/i2c-1", 0x77).ok());
+  EXPECT_THAT(opened.error().message(), HasSubstr("0x153"));
+  EXPECT_TRUE(Opened(bus.open("/dev/i2c-1", 0x08)));
+  EXPECT_TRUE(Opened(bus.open("/dev/i2c-1", 0x77)));
 }
 
 class I2cNackTest : public I2cBusTest, public ::testing::WithParamInterface<int> {};
 
 TEST_P(I2cNackTest, NoAckIsUnavailableNamingAddressAndBus) {
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x53).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x53)));
   sys.transfer_results = {-GetParam()};
   std::uint8_t out[1];
   const Status s = bus.read_registers(0x00, out, 1, kTimeout);
@@ -178,7 +191,7 @@ TEST_P(I2cNackTest, NoAckIsUnavailableNamingAddressAndBus) {
 INSTANTIATE_TEST_SUITE_P(Errnos, I2cNackTest, ::testing::Values(ENXIO, EREMOTEIO, ENODEV));
 
 TEST_F(I2cBusTest, TimeoutIsDeadlineExceeded) {
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x53).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x53)));
   sys.transfer_results = {-ETIMEDOUT};
   std::uint8_t out[1];
   const Status s = bus.read_registers(0x00, out, 1, kTimeout);
@@ -188,7 +201,7 @@ TEST_F(I2cBusTest, TimeoutIsDeadlineExceeded) {
 }
 
 TEST_F(I2cBusTest, EagainIsRetriedThenSucceeds) {
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x53).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x53)));
   sys.transfer_results = {-EAGAIN, -EAGAIN, 0};
   sys.device_bytes = {0xE5};
   std::uint8_t id = 0;
@@ -200,7 +213,7 @@ TEST_F(I2cBusTest, EagainIsRetriedThenSucceeds) {
 }
 
 TEST_F(I2cBusTest, EintrIsRetriedAtOnce) {
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x53).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x53)));
   sys.transfer_results = {-EINTR, 0};
   std::uint8_t out[1];
   EXPECT_TRUE(bus.read_registers(0x00, out, 1, kTimeout).ok());
@@ -209,7 +222,7 @@ TEST_F(I2cBusTest, EintrIsRetriedAtOnce) {
 }
 
 TEST_F(I2cBusTest, EagainRetryIsBounded) {
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x53).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x53)));
   sys.transfer_results = {-EAGAIN, -EAGAIN, -EAGAIN, -EAGAIN, -EAGAIN};
   std::uint8_t out[1];
   const Status s = bus.read_registers(0x00, out, 1, kTimeout);
@@ -220,7 +233,7 @@ TEST_F(I2cBusTest, EagainRetryIsBounded) {
 }
 
 TEST_F(I2cBusTest, NoRetryAfterTheDeadline) {
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x53).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x53)));
   sys.transfer_results = {-EAGAIN, -EAGAIN, 0};
   std::uint8_t out[1];
   // Zero timeout: exactly one attempt.
@@ -234,7 +247,7 @@ TEST_F(I2cBusTest, NoRetryAfterTheDeadline) {
 }
 
 TEST_F(I2cBusTest, OtherErrnosMapToDocumentedCodes) {
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x53).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x53)));
   std::uint8_t out[1];
   const struct {
     int err;
@@ -252,7 +265,7 @@ TEST_F(I2cBusTest, OtherErrnosMapToDocumentedCodes) {
 }
 
 TEST_F(I2cBusTest, BadArgumentsNeverReachTheKernel) {
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x53).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x53)));
   std::uint8_t out[1];
   std::vector<std::uint8_t> big(LinuxI2cBus::kMaxMessageBytes + 1);
   EXPECT_EQ(bus.read_registers(0x00, nullptr, 1, kTimeout).code(), StatusCode::kInvalidArgument);
@@ -274,7 +287,7 @@ TEST_F(I2cBusTest, BadArgumentsNeverReachTheKernel) {
 TEST_F(I2cBusTest, UseBeforeOpenOrAfterClose) {
   std::uint8_t out[1];
   EXPECT_EQ(bus.read_registers(0x00, out, 1, kTimeout).code(), StatusCode::kUnavailable);
-  ASSERT_TRUE(bus.open("/dev/i2c-1", 0x53).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/i2c-1", 0x53)));
   bus.close();
   bus.close();  // idempotent
   EXPECT_THAT(sys.closes, ElementsAre(3));
@@ -285,15 +298,15 @@ TEST_F(I2cBusTest, UseBeforeOpenOrAfterClose) {
 TEST(I2cBusReal, NoDeviceOnThisMachine) {
   // Through libc: this machine has no I2C adapters, so the real open fails.
   LinuxI2cBus bus;
-  const Status s = bus.open("/dev/i2c-accelcal-test-none", 0x53);
-  EXPECT_EQ(s.code(), StatusCode::kUnavailable);
-  EXPECT_THAT(bus.last_error(), HasSubstr("ENOENT"));
+  const Expected<void> s = bus.open("/dev/i2c-accelcal-test-none", 0x53);
+  EXPECT_EQ(s.status().code(), StatusCode::kUnavailable);
+  EXPECT_THAT(s.error().message(), HasSubstr("ENOENT"));
 }
 
 TEST(I2cBusReal, NonAdapterFileIsNotAnAdapter) {
   LinuxI2cBus bus;
-  const Status s = bus.open("/dev/null", 0x53);
-  EXPECT_EQ(s.code(), StatusCode::kUnsupported) << bus.last_error();
+  const Expected<void> s = bus.open("/dev/null", 0x53);
+  EXPECT_EQ(s.status().code(), StatusCode::kUnsupported) << s.error().message();
   EXPECT_FALSE(bus.is_open());
 }
 

@@ -14,6 +14,7 @@
 #include "accelcal/drivers/clock.hpp"
 #include "accelcal/linux/spi_bus.hpp"
 #include "fake_sys_calls.hpp"
+#include "opened.hpp"
 
 namespace accelcal::linux_drivers {
 namespace {
@@ -23,6 +24,7 @@ using std::chrono::milliseconds;
 using ::testing::ElementsAre;
 using testing::FakeSysCalls;
 using ::testing::HasSubstr;
+using testing::Opened;
 
 constexpr microseconds kTimeout = milliseconds(100);
 
@@ -38,7 +40,7 @@ class SpiBusTest : public ::testing::Test {
 };
 
 TEST_F(SpiBusTest, OpenSetsModeBitsAndSpeedAndReadsThemBack) {
-  ASSERT_TRUE(bus.open("/dev/spidev0.0", SPI_MODE_3, 1000000).ok()) << bus.last_error();
+  ASSERT_TRUE(Opened(bus.open("/dev/spidev0.0", SPI_MODE_3, 1000000)));
   ASSERT_EQ(sys.opens.size(), 1u);
   EXPECT_EQ(sys.opens[0].path, "/dev/spidev0.0");
   EXPECT_EQ(sys.opens[0].flags, O_RDWR | O_CLOEXEC);
@@ -57,12 +59,12 @@ TEST_F(SpiBusTest, OpenSetsModeBitsAndSpeedAndReadsThemBack) {
 
 TEST_F(SpiBusTest, ModeZeroClearsClockBits) {
   sys.spi_mode = SPI_MODE_3;
-  ASSERT_TRUE(bus.open("/dev/spidev0.1", SPI_MODE_0, 2000000).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/spidev0.1", SPI_MODE_0, 2000000)));
   EXPECT_EQ(sys.spi_mode, SPI_MODE_0);
 }
 
 TEST_F(SpiBusTest, ReadIsCommandByteThenRxTransferInOneMessage) {
-  ASSERT_TRUE(bus.open("/dev/spidev0.0", SPI_MODE_3, 1000000).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/spidev0.0", SPI_MODE_3, 1000000)));
   sys.device_bytes = {0x11, 0x22, 0x33, 0x44, 0x55, 0x66};
   std::uint8_t out[6] = {};
   // ADXL345: read bit 0x80 | multi-byte bit 0x40 | DATAX0 0x32, set by the driver.
@@ -90,7 +92,7 @@ TEST_F(SpiBusTest, ReadIsCommandByteThenRxTransferInOneMessage) {
 }
 
 TEST_F(SpiBusTest, WriteIsCommandByteThenTxTransfer) {
-  ASSERT_TRUE(bus.open("/dev/spidev0.0", SPI_MODE_3, 5000000).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/spidev0.0", SPI_MODE_3, 5000000)));
   const std::uint8_t data[2] = {0x08, 0x0B};
   ASSERT_TRUE(bus.write_registers(0x40 | 0x2D, data, 2, kTimeout).ok());
   ASSERT_TRUE(bus.write_registers(0x31, nullptr, 0, kTimeout).ok());
@@ -111,34 +113,37 @@ TEST_F(SpiBusTest, WriteIsCommandByteThenTxTransfer) {
 
 TEST_F(SpiBusTest, MissingDeviceSaysEnableSpi) {
   sys.open_errors["/dev/spidev0.0"] = -ENOENT;
-  EXPECT_EQ(bus.open("/dev/spidev0.0", 3, 1000000).code(), StatusCode::kUnavailable);
-  EXPECT_THAT(bus.last_error(), HasSubstr("/dev/spidev0.0: no such device"));
-  EXPECT_THAT(bus.last_error(), HasSubstr("dtparam=spi=on"));
+  const Expected<void> opened = bus.open("/dev/spidev0.0", 3, 1000000);
+  EXPECT_EQ(opened.status().code(), StatusCode::kUnavailable);
+  EXPECT_THAT(opened.error().message(), HasSubstr("/dev/spidev0.0: no such device"));
+  EXPECT_THAT(opened.error().message(), HasSubstr("dtparam=spi=on"));
 }
 
 TEST_F(SpiBusTest, PermissionDeniedNamesTheSpiGroup) {
   sys.open_errors["/dev/spidev0.0"] = -EACCES;
-  EXPECT_EQ(bus.open("/dev/spidev0.0", 3, 1000000).code(), StatusCode::kUnavailable);
-  EXPECT_THAT(bus.last_error(), HasSubstr("'spi' group"));
+  const Expected<void> opened = bus.open("/dev/spidev0.0", 3, 1000000);
+  EXPECT_EQ(opened.status().code(), StatusCode::kUnavailable);
+  EXPECT_THAT(opened.error().message(), HasSubstr("'spi' group"));
 }
 
 TEST_F(SpiBusTest, BadModeOrSpeedRefusedBeforeOpening) {
-  EXPECT_EQ(bus.open("/dev/spidev0.0", 4, 1000000).code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(bus.open("/dev/spidev0.0", 3, 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(bus.open("/dev/spidev0.0", 4, 1000000).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(bus.open("/dev/spidev0.0", 3, 0).status().code(), StatusCode::kInvalidArgument);
   EXPECT_TRUE(sys.opens.empty());
 }
 
 TEST_F(SpiBusTest, ModeThatDoesNotStickIsUnsupported) {
   sys.spi_mode_sticks = false;
-  EXPECT_EQ(bus.open("/dev/spidev0.0", 3, 1000000).code(), StatusCode::kUnsupported);
-  EXPECT_THAT(bus.last_error(), HasSubstr("device reports 0"));
+  const Expected<void> opened = bus.open("/dev/spidev0.0", 3, 1000000);
+  EXPECT_EQ(opened.status().code(), StatusCode::kUnsupported);
+  EXPECT_THAT(opened.error().message(), HasSubstr("device reports 0"));
   EXPECT_FALSE(bus.is_open());
   EXPECT_THAT(sys.closes, ElementsAre(3));
 }
 
 TEST_F(SpiBusTest, SpeedReadBackIsUsedWhenLower) {
   sys.spi_speed_limit = 800000;  // a controller that stores a lower maximum
-  ASSERT_TRUE(bus.open("/dev/spidev0.0", 3, 1000000).ok()) << bus.last_error();
+  ASSERT_TRUE(Opened(bus.open("/dev/spidev0.0", 3, 1000000)));
   EXPECT_EQ(bus.speed_hz(), 800000u);
   std::uint8_t out[1];
   ASSERT_TRUE(bus.read_registers(0x80, out, 1, kTimeout).ok());
@@ -148,8 +153,9 @@ TEST_F(SpiBusTest, SpeedReadBackIsUsedWhenLower) {
 TEST_F(SpiBusTest, SetupIoctlFailureClosesTheDevice) {
   sys.spi_failing_request = SPI_IOC_WR_MAX_SPEED_HZ;
   sys.spi_failing_error = -EINVAL;
-  EXPECT_EQ(bus.open("/dev/spidev0.0", 3, 1000000).code(), StatusCode::kUnsupported);
-  EXPECT_THAT(bus.last_error(), HasSubstr("SPI_IOC_WR_MAX_SPEED_HZ"));
+  const Expected<void> opened = bus.open("/dev/spidev0.0", 3, 1000000);
+  EXPECT_EQ(opened.status().code(), StatusCode::kUnsupported);
+  EXPECT_THAT(opened.error().message(), HasSubstr("SPI_IOC_WR_MAX_SPEED_HZ"));
   EXPECT_THAT(sys.closes, ElementsAre(3));
 }
 
@@ -158,13 +164,14 @@ TEST_F(SpiBusTest, NotAnSpidevDevice) {
   // ENOTTY: a tty; ENOSYS: the same file under qemu-user.
   for (int err : {ENOTTY, EINVAL, ENOSYS}) {
     sys.spi_failing_error = -err;
-    EXPECT_EQ(bus.open("/dev/ttyS0", 3, 1000000).code(), StatusCode::kUnsupported) << err;
-    EXPECT_THAT(bus.last_error(), HasSubstr("spidev"));
+    const Expected<void> opened = bus.open("/dev/ttyS0", 3, 1000000);
+    EXPECT_EQ(opened.status().code(), StatusCode::kUnsupported) << err;
+    EXPECT_THAT(opened.error().message(), HasSubstr("spidev"));
   }
 }
 
 TEST_F(SpiBusTest, TransferErrorsMapToDocumentedCodes) {
-  ASSERT_TRUE(bus.open("/dev/spidev0.0", 3, 1000000).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/spidev0.0", 3, 1000000)));
   std::uint8_t out[4];
   const struct {
     int err;
@@ -186,7 +193,7 @@ TEST_F(SpiBusTest, TransferErrorsMapToDocumentedCodes) {
 }
 
 TEST_F(SpiBusTest, EagainRetryIsBounded) {
-  ASSERT_TRUE(bus.open("/dev/spidev0.0", 3, 1000000).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/spidev0.0", 3, 1000000)));
   sys.transfer_results = {-EAGAIN, -EAGAIN, -EAGAIN, 0};
   std::uint8_t out[1];
   EXPECT_EQ(bus.read_registers(0x80, out, 1, kTimeout).code(), StatusCode::kUnavailable);
@@ -194,7 +201,7 @@ TEST_F(SpiBusTest, EagainRetryIsBounded) {
 }
 
 TEST_F(SpiBusTest, BadArgumentsNeverReachTheKernel) {
-  ASSERT_TRUE(bus.open("/dev/spidev0.0", 3, 1000000).ok());
+  ASSERT_TRUE(Opened(bus.open("/dev/spidev0.0", 3, 1000000)));
   std::uint8_t out[1];
   EXPECT_EQ(bus.read_registers(0x80, nullptr, 1, kTimeout).code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(bus.read_registers(0x80, out, 0, kTimeout).code(), StatusCode::kInvalidArgument);
@@ -204,14 +211,15 @@ TEST_F(SpiBusTest, BadArgumentsNeverReachTheKernel) {
 
 TEST(SpiBusReal, NoDeviceOnThisMachine) {
   LinuxSpiBus bus;
-  EXPECT_EQ(bus.open("/dev/spidev-accelcal-test-none", 3, 1000000).code(),
-            StatusCode::kUnavailable);
-  EXPECT_THAT(bus.last_error(), HasSubstr("ENOENT"));
+  const Expected<void> opened = bus.open("/dev/spidev-accelcal-test-none", 3, 1000000);
+  EXPECT_EQ(opened.status().code(), StatusCode::kUnavailable);
+  EXPECT_THAT(opened.error().message(), HasSubstr("ENOENT"));
 }
 
 TEST(SpiBusReal, NonSpidevFileIsRefused) {
   LinuxSpiBus bus;
-  EXPECT_EQ(bus.open("/dev/null", 3, 1000000).code(), StatusCode::kUnsupported) << bus.last_error();
+  const Expected<void> opened = bus.open("/dev/null", 3, 1000000);
+  EXPECT_EQ(opened.status().code(), StatusCode::kUnsupported) << opened.error().message();
 }
 
 }  // namespace

@@ -171,27 +171,25 @@ class SimulatedDevice final : public SimDevice {
 class LinuxDevice final : public Device {
  public:
   LinuxDevice(const DeviceSpec& spec, const std::string& drdy) : spec_(spec) {
-    Status s;
+    Expected<void> opened;
     if (spec.kind == DeviceSpec::Kind::kI2c) {
       auto bus = std::make_unique<linux_drivers::LinuxI2cBus>();
-      s = bus->open(spec.path, spec.address);
+      opened = bus->open(spec.path, spec.address);
       bus_ = std::move(bus);
     } else {
       auto bus = std::make_unique<linux_drivers::LinuxSpiBus>();
       // Both SPI chips of accelcal use mode 3 (clock idles high).
-      s = bus->open(spec.path, adxl345_reg::kSpiMode, spec.spi_hz);
+      opened = bus->open(spec.path, adxl345_reg::kSpiMode, spec.spi_hz);
       bus_ = std::move(bus);
     }
-    if (!s.ok()) throw ToolError(kExitDevice, bus_->last_error());
+    if (!opened.ok()) throw ToolError(kExitDevice, opened.error().message());
     if (!drdy.empty()) {
-      linux_drivers::GpioLineSpec line;
-      if (!linux_drivers::parse_gpio_line_spec(drdy, &line).ok()) {
-        throw ToolError(kExitBadInput, "--drdy '" + drdy +
-                                           "': expected CHIP:LINE, e.g. /dev/gpiochip0:17 or "
-                                           "pinctrl-rp1:17");
-      }
+      const Expected<linux_drivers::GpioLineSpec> line = linux_drivers::parse_gpio_line_spec(drdy);
+      if (!line.ok()) throw ToolError(kExitBadInput, "--drdy " + line.error().message());
       gpio_ = std::make_unique<linux_drivers::GpioDataReady>();
-      if (!gpio_->open(line).ok()) throw ToolError(kExitDevice, gpio_->last_error());
+      if (const Expected<void> g = gpio_->open(*line); !g.ok()) {
+        throw ToolError(kExitDevice, g.error().message());
+      }
     }
     watched_.emplace(*bus_, simulation::RecordingBus::Keep::kLastStatus);
     driver_.emplace(spec.chip, *watched_, linux_drivers::host_clock());

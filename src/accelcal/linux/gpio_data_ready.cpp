@@ -10,22 +10,25 @@
 
 namespace accelcal::linux_drivers {
 
-Status parse_gpio_line_spec(const std::string& text, GpioLineSpec* out) {
-  if (out == nullptr) return Status(StatusCode::kInvalidArgument, "gpio: null output");
+Expected<GpioLineSpec> parse_gpio_line_spec(const std::string& text) {
+  const auto bad = [&text](const char* status_text, const char* why) {
+    return Error(Status(StatusCode::kInvalidArgument, status_text),
+                 fmt::format("'{}': {} (expected CHIP:LINE, e.g. /dev/gpiochip0:17 or "
+                             "pinctrl-rp1:17)",
+                             text, why));
+  };
   const std::size_t colon = text.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == text.size()) {
-    return Status(StatusCode::kInvalidArgument, "gpio: expected CHIP:LINE");
+    return bad("gpio: expected CHIP:LINE", "no chip or no line");
   }
   unsigned long offset = 0;
   for (std::size_t i = colon + 1; i < text.size(); ++i) {
     const char c = text[i];
-    if (c < '0' || c > '9') return Status(StatusCode::kInvalidArgument, "gpio: LINE not a number");
+    if (c < '0' || c > '9') return bad("gpio: LINE not a number", "LINE is not a number");
     offset = offset * 10 + static_cast<unsigned long>(c - '0');
-    if (offset > 0xFFFFu) return Status(StatusCode::kInvalidArgument, "gpio: LINE too large");
+    if (offset > 0xFFFFu) return bad("gpio: LINE too large", "LINE is too large");
   }
-  out->chip = text.substr(0, colon);
-  out->offset = static_cast<unsigned>(offset);
-  return Status::Ok();
+  return GpioLineSpec{text.substr(0, colon), static_cast<unsigned>(offset)};
 }
 
 GpioDataReady::GpioDataReady() : GpioDataReady(make_libgpiod_api()) {}
@@ -50,13 +53,13 @@ std::string GpioDataReady::describe() const {
   return fmt::format("gpio {} line {}", spec_.chip, spec_.offset);
 }
 
-Status GpioDataReady::open(const GpioLineSpec& spec, const char* consumer) {
+Expected<void> GpioDataReady::open(const GpioLineSpec& spec, const char* consumer) {
   close();
   spec_ = spec;
   if (spec.chip.empty()) {
-    return fail(Status(StatusCode::kInvalidArgument, "gpio: empty chip name"),
-                "gpio: no chip given (a path such as /dev/gpiochip0 or a label such as "
-                "pinctrl-rp1)");
+    return Error(Status(StatusCode::kInvalidArgument, "gpio: empty chip name"),
+                 "gpio: no chip given (a path such as /dev/gpiochip0 or a label such as "
+                 "pinctrl-rp1)");
   }
   const bool by_label = spec.by_label();
   const std::string chip_words =
@@ -69,24 +72,24 @@ Status GpioDataReady::open(const GpioLineSpec& spec, const char* consumer) {
       case ENOENT:
       case ENODEV:
       case ENXIO:
-        return fail(Status(StatusCode::kUnavailable, "gpio: no such chip"),
-                    "no " + chip_words + why +
-                        "; list the chips with gpiodetect (a Raspberry Pi 5 has its header "
-                        "pins on pinctrl-rp1, earlier Pis on pinctrl-bcm2711 or "
-                        "pinctrl-bcm2835)");
+        return Error(Status(StatusCode::kUnavailable, "gpio: no such chip"),
+                     "no " + chip_words + why +
+                         "; list the chips with gpiodetect (a Raspberry Pi 5 has its header "
+                         "pins on pinctrl-rp1, earlier Pis on pinctrl-bcm2711 or "
+                         "pinctrl-bcm2835)");
       case ENOTTY:
-        return fail(Status(StatusCode::kUnavailable, "gpio: not a gpio chip"),
-                    spec.chip + " is not a GPIO chip character device" + why +
-                        "; list the chips with gpiodetect");
+        return Error(Status(StatusCode::kUnavailable, "gpio: not a gpio chip"),
+                     spec.chip + " is not a GPIO chip character device" + why +
+                         "; list the chips with gpiodetect");
       case EACCES:
       case EPERM:
-        return fail(Status(StatusCode::kUnavailable, "gpio: permission denied"),
-                    chip_words + ": permission denied" + why +
-                        "; add yourself to the 'gpio' group (sudo usermod -aG gpio $USER, "
-                        "then log in again) or install a udev rule (docs/drivers.md)");
+        return Error(Status(StatusCode::kUnavailable, "gpio: permission denied"),
+                     chip_words + ": permission denied" + why +
+                         "; add yourself to the 'gpio' group (sudo usermod -aG gpio $USER, "
+                         "then log in again) or install a udev rule (docs/drivers.md)");
       default:
-        return fail(Status(StatusCode::kUnavailable, "gpio: cannot open chip"),
-                    chip_words + ": cannot open" + why);
+        return Error(Status(StatusCode::kUnavailable, "gpio: cannot open chip"),
+                     chip_words + ": cannot open" + why);
     }
   }
   const std::string where =
@@ -94,9 +97,9 @@ Status GpioDataReady::open(const GpioLineSpec& spec, const char* consumer) {
   const unsigned lines = api_->num_lines();
   if (spec.offset >= lines) {
     api_->close();
-    return fail(Status(StatusCode::kInvalidArgument, "gpio: line offset out of range"),
-                fmt::format("{}: no such line, the chip has {} lines (0-{})", where, lines,
-                            lines == 0 ? 0 : lines - 1));
+    return Error(Status(StatusCode::kInvalidArgument, "gpio: line offset out of range"),
+                 fmt::format("{}: no such line, the chip has {} lines (0-{})", where, lines,
+                             lines == 0 ? 0 : lines - 1));
   }
   const int q = api_->request_rising_edges(spec.offset, consumer);
   if (q < 0) {
@@ -104,19 +107,19 @@ Status GpioDataReady::open(const GpioLineSpec& spec, const char* consumer) {
     api_->close();
     const std::string why = " (" + detail::errno_text(err) + ")";
     if (err == EBUSY) {
-      return fail(Status(StatusCode::kUnavailable, "gpio: line busy"),
-                  where + ": line in use by another program or a kernel driver" + why +
-                      "; gpioinfo shows the consumer");
+      return Error(Status(StatusCode::kUnavailable, "gpio: line busy"),
+                   where + ": line in use by another program or a kernel driver" + why +
+                       "; gpioinfo shows the consumer");
     }
     if (err == EACCES || err == EPERM) {
-      return fail(Status(StatusCode::kUnavailable, "gpio: permission denied"),
-                  where + ": permission denied" + why + "; join the 'gpio' group");
+      return Error(Status(StatusCode::kUnavailable, "gpio: permission denied"),
+                   where + ": permission denied" + why + "; join the 'gpio' group");
     }
-    return fail(Status(StatusCode::kUnavailable, "gpio: cannot request edge events"),
-                where + ": cannot request rising-edge events" + why);
+    return Error(Status(StatusCode::kUnavailable, "gpio: cannot request edge events"),
+                 where + ": cannot request rising-edge events" + why);
   }
   open_ = true;
-  return Status::Ok();
+  return {};
 }
 
 Status GpioDataReady::wait_edge(std::chrono::microseconds timeout) noexcept {

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "accelcal/drivers/data_ready.hpp"
+#include "accelcal/expected.hpp"
 #include "accelcal/linux/gpiod_api.hpp"
 #include "accelcal/status.hpp"
 
@@ -24,7 +25,7 @@ struct GpioLineSpec {
 
 /// Parses "CHIP:LINE" (the contract's --drdy), splitting at the last ':'
 /// (LINE a decimal offset). kInvalidArgument if malformed.
-Status parse_gpio_line_spec(const std::string& text, GpioLineSpec* out);
+Expected<GpioLineSpec> parse_gpio_line_spec(const std::string& text);
 
 class GpioDataReady final : public DataReadyLine {
  public:
@@ -39,7 +40,7 @@ class GpioDataReady final : public DataReadyLine {
   /// Opens the chip and requests rising-edge events on the line.
   ///   kUnavailable      no such chip or label, permission denied, line busy
   ///   kInvalidArgument  offset beyond the chip's lines
-  Status open(const GpioLineSpec& spec, const char* consumer = "accelcal");
+  Expected<void> open(const GpioLineSpec& spec, const char* consumer = "accelcal");
   bool is_open() const noexcept { return open_; }
   void close() noexcept;
 
@@ -48,8 +49,9 @@ class GpioDataReady final : public DataReadyLine {
 
   /// Kernel timestamp of the last edge consumed by wait_edge, in ns.
   std::uint64_t last_edge_ns() const noexcept { return last_edge_ns_; }
-  /// The last failure in words, with chip, line and errno; never cleared by
-  /// a success.
+  /// The last failed wait_edge() in words, with chip, line and errno (its
+  /// Status text is static: DataReadyLine is the firmware's interface);
+  /// never cleared by a success. open() reports through its Error.
   const std::string& last_error() const noexcept { return last_error_; }
   /// "gpio pinctrl-rp1 line 17".
   std::string describe() const;

@@ -30,15 +30,15 @@ std::string LinuxI2cBus::describe() const {
   return "i2c " + path_ + " address " + detail::hex_byte(address_);
 }
 
-Status LinuxI2cBus::open(const std::string& path, std::uint16_t address) {
+Expected<void> LinuxI2cBus::open(const std::string& path, std::uint16_t address) {
   close();
   address_ = address;
   funcs_ = 0;
   if (address < kFirstAddress || address > kLastAddress) {
     path_ = path;
-    return fail(Status(StatusCode::kInvalidArgument, "i2c address out of range"),
-                path + ": I2C address " + detail::hex_byte(address) +
-                    " is outside 0x08-0x77 (7-bit, reserved addresses excluded)");
+    return Error(Status(StatusCode::kInvalidArgument, "i2c address out of range"),
+                 path + ": I2C address " + detail::hex_byte(address) +
+                     " is outside 0x08-0x77 (7-bit, reserved addresses excluded)");
   }
   ACCELCAL_TRY(open_device(path, "i2c", kEnableHint));
 
@@ -50,22 +50,22 @@ Status LinuxI2cBus::open(const std::string& path, std::uint16_t address) {
     // ENOSYS: the request is unknown to what handles it (qemu-user passes
     // no I2C ioctls to the kernel), which for this file means the same.
     if (err == ENOTTY || err == EINVAL || err == ENOSYS) {
-      return fail(Status(StatusCode::kUnsupported, "not an i2c adapter"),
-                  path + ": not an I2C adapter (I2C_FUNCS: " + detail::errno_text(err) + ")");
+      return Error(Status(StatusCode::kUnsupported, "not an i2c adapter"),
+                   path + ": not an I2C adapter (I2C_FUNCS: " + detail::errno_text(err) + ")");
     }
-    return fail(Status(StatusCode::kUnavailable, "i2c: I2C_FUNCS failed"),
-                path + ": I2C_FUNCS failed (" + detail::errno_text(err) + ")");
+    return Error(Status(StatusCode::kUnavailable, "i2c: I2C_FUNCS failed"),
+                 path + ": I2C_FUNCS failed (" + detail::errno_text(err) + ")");
   }
   if ((funcs & I2C_FUNC_I2C) == 0) {
     close();
     const std::string mask = fmt::format("0x{:08x}", funcs);
-    return fail(Status(StatusCode::kUnsupported, "i2c adapter is SMBus-only"),
-                path + ": the adapter cannot do plain I2C transfers (I2C_FUNCS = " + mask +
-                    " lacks I2C_FUNC_I2C; SMBus-only adapters cannot do a repeated-start "
-                    "burst read)");
+    return Error(Status(StatusCode::kUnsupported, "i2c adapter is SMBus-only"),
+                 path + ": the adapter cannot do plain I2C transfers (I2C_FUNCS = " + mask +
+                     " lacks I2C_FUNC_I2C; SMBus-only adapters cannot do a repeated-start "
+                     "burst read)");
   }
   funcs_ = funcs;
-  return Status::Ok();
+  return {};
 }
 
 Status LinuxI2cBus::do_read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,

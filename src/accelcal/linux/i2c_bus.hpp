@@ -32,7 +32,7 @@ class LinuxI2cBus final : public LinuxBus {
   ///   kInvalidArgument  address out of range
   ///   kUnavailable      cannot open (no such device, permission denied...)
   ///   kUnsupported      not an I2C adapter, or an SMBus-only one
-  Status open(const std::string& path, std::uint16_t address);
+  Expected<void> open(const std::string& path, std::uint16_t address);
 
   BusKind kind() const noexcept override { return BusKind::kI2c; }
 

@@ -72,13 +72,14 @@ Status LinuxBus::fail(Status status, std::string text) {
   return status;
 }
 
-Status LinuxBus::open_device(const std::string& path, const char* group, const char* enable_hint) {
+Expected<void> LinuxBus::open_device(const std::string& path, const char* group,
+                                     const char* enable_hint) {
   close();
   path_ = path;
   const int fd = sys_.open(path.c_str(), O_RDWR | O_CLOEXEC);
   if (fd >= 0) {
     fd_ = fd;
-    return Status::Ok();
+    return {};
   }
   const int err = -fd;
   const std::string why = " (" + detail::errno_text(err) + ")";
@@ -86,19 +87,19 @@ Status LinuxBus::open_device(const std::string& path, const char* group, const c
     case ENOENT:
     case ENODEV:
     case ENXIO:
-      return fail(Status(StatusCode::kUnavailable, "no such device"),
-                  path + ": no such device" + why + "; " + enable_hint);
+      return Error(Status(StatusCode::kUnavailable, "no such device"),
+                   path + ": no such device" + why + "; " + enable_hint);
     case EACCES:
     case EPERM:
-      return fail(Status(StatusCode::kUnavailable, "permission denied"),
-                  path + ": permission denied" + why + "; add yourself to the '" + group +
-                      "' group (sudo usermod -aG " + group +
-                      " $USER, then log in again) or install a udev rule (docs/drivers.md)");
+      return Error(Status(StatusCode::kUnavailable, "permission denied"),
+                   path + ": permission denied" + why + "; add yourself to the '" + group +
+                       "' group (sudo usermod -aG " + group +
+                       " $USER, then log in again) or install a udev rule (docs/drivers.md)");
     case EBUSY:
-      return fail(Status(StatusCode::kUnavailable, "device busy"), path + ": device busy" + why);
+      return Error(Status(StatusCode::kUnavailable, "device busy"), path + ": device busy" + why);
     default:
-      return fail(Status(StatusCode::kUnavailable, "cannot open device"),
-                  path + ": cannot open" + why);
+      return Error(Status(StatusCode::kUnavailable, "cannot open device"),
+                   path + ": cannot open" + why);
   }
 }
 

@@ -9,6 +9,7 @@
 
 #include "accelcal/drivers/clock.hpp"
 #include "accelcal/drivers/register_bus.hpp"
+#include "accelcal/expected.hpp"
 #include "accelcal/linux/sys_calls.hpp"
 #include "accelcal/status.hpp"
 
@@ -16,10 +17,11 @@ namespace accelcal::linux_drivers {
 
 /// A RegisterBus on a Linux character device (/dev/i2c-N, /dev/spidevB.C).
 ///
-/// Status messages are static strings (see accelcal/status.hpp); the full
-/// story of the last failure, with the device path, the address, the errno
-/// name and text and a hint what to do, is in last_error(), for the tool to
-/// print. Unlike RegisterBus it has a virtual destructor, so the tool can
+/// open() returns an Expected whose Error tells the whole story (the device
+/// path, the errno name and text, what to do). A register operation returns
+/// the RegisterBus Status, whose text is static because the drivers above it
+/// are the firmware's; its story (path, address, errno) is in last_error(),
+/// for the tool to print. Unlike RegisterBus it has a virtual destructor, so the tool can
 /// own "some bus" through std::unique_ptr<LinuxBus>.
 ///
 /// Timeouts: the kernel cannot abort an i2c-dev or spidev transfer from user
@@ -41,9 +43,9 @@ class LinuxBus : public RegisterBus {
   bool is_open() const noexcept { return fd_ >= 0; }
   /// The device path given to open().
   const std::string& path() const noexcept { return path_; }
-  /// The last failure in words, e.g. "/dev/i2c-1: no ACK from 0x53
-  /// (EREMOTEIO: Remote I/O error): ...". Set by every failing call, never
-  /// cleared by a successful one; empty if nothing failed yet.
+  /// The last failed register operation in words, e.g. "/dev/i2c-1: no ACK
+  /// from 0x53 (EREMOTEIO: Remote I/O error): ...". Never cleared by a
+  /// success; empty if none failed yet. open() reports through its Error.
   const std::string& last_error() const noexcept { return last_error_; }
   /// One line naming the device, e.g. "i2c /dev/i2c-1 address 0x53".
   virtual std::string describe() const = 0;
@@ -53,11 +55,12 @@ class LinuxBus : public RegisterBus {
  protected:
   LinuxBus(SysCalls& sys, Clock& clock) noexcept : sys_(sys), clock_(clock) {}
 
-  /// Opens `path` read-write with O_CLOEXEC; on failure maps errno to a
-  /// Status and fills last_error(). `group` and `enable_hint` go into the
-  /// messages ("i2c", "enable I2C: ...").
-  Status open_device(const std::string& path, const char* group, const char* enable_hint);
-  /// Records `text` as last_error() and returns `status`.
+  /// Opens `path` read-write with O_CLOEXEC; on failure maps errno to an
+  /// Error. `group` and `enable_hint` go into its message ("i2c", "enable
+  /// I2C: ...").
+  Expected<void> open_device(const std::string& path, const char* group, const char* enable_hint);
+  /// A failed register operation: records `text` as last_error() and
+  /// returns `status`.
   Status fail(Status status, std::string text);
   /// Runs ioctl(fd, request, arg), retrying EAGAIN and EINTR at most
   /// kMaxAttempts times in all and never after `timeout`; returns the

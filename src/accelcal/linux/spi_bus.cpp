@@ -26,34 +26,35 @@ std::string LinuxSpiBus::describe() const {
   return fmt::format("spi {} mode {} {} Hz", path_, mode_ & kClockModeMask, speed_hz_);
 }
 
-Status LinuxSpiBus::open(const std::string& path, std::uint8_t mode, std::uint32_t speed_hz) {
+Expected<void> LinuxSpiBus::open(const std::string& path, std::uint8_t mode,
+                                 std::uint32_t speed_hz) {
   close();
   mode_ = 0;
   speed_hz_ = 0;
   if (mode > 3 || speed_hz == 0) {
     path_ = path;
-    return fail(Status(StatusCode::kInvalidArgument, "spi: bad mode or speed"),
-                fmt::format("{}: SPI mode {} at {} Hz refused (mode 0-3, speed > 0)", path, mode,
-                            speed_hz));
+    return Error(Status(StatusCode::kInvalidArgument, "spi: bad mode or speed"),
+                 fmt::format("{}: SPI mode {} at {} Hz refused (mode 0-3, speed > 0)", path, mode,
+                             speed_hz));
   }
   ACCELCAL_TRY(open_device(path, "spi", kEnableHint));
-  const Status s = setup(mode, speed_hz);
+  Expected<void> s = setup(mode, speed_hz);
   if (!s.ok()) close();
   return s;
 }
 
-Status LinuxSpiBus::setup(std::uint8_t mode, std::uint32_t speed_hz) {
+Expected<void> LinuxSpiBus::setup(std::uint8_t mode, std::uint32_t speed_hz) {
   const auto ioctl_failed = [this](const char* what, int r) {
     const int err = -r;
     // ENOSYS: the request is unknown to what handles it (qemu-user passes
     // no spidev ioctls to the kernel), which for this file means the same.
     if (err == ENOTTY || err == EINVAL || err == ENOSYS) {
-      return fail(Status(StatusCode::kUnsupported, "spi: setting refused"),
-                  path_ + ": " + what + " refused (" + detail::errno_text(err) +
-                      "); is this an spidev device?");
+      return Error(Status(StatusCode::kUnsupported, "spi: setting refused"),
+                   path_ + ": " + what + " refused (" + detail::errno_text(err) +
+                       "); is this an spidev device?");
     }
-    return fail(Status(StatusCode::kUnavailable, "spi: setup failed"),
-                path_ + ": " + what + " failed (" + detail::errno_text(err) + ")");
+    return Error(Status(StatusCode::kUnavailable, "spi: setup failed"),
+                 path_ + ": " + what + " failed (" + detail::errno_text(err) + ")");
   };
 
   std::uint8_t current = 0;
@@ -69,9 +70,9 @@ Status LinuxSpiBus::setup(std::uint8_t mode, std::uint32_t speed_hz) {
     return ioctl_failed("SPI_IOC_RD_MODE", r);
   }
   if ((got_mode & kClockModeMask) != mode) {
-    return fail(Status(StatusCode::kUnsupported, "spi: mode did not stick"),
-                fmt::format("{}: asked for SPI mode {}, device reports {}", path_, mode,
-                            got_mode & kClockModeMask));
+    return Error(Status(StatusCode::kUnsupported, "spi: mode did not stick"),
+                 fmt::format("{}: asked for SPI mode {}, device reports {}", path_, mode,
+                             got_mode & kClockModeMask));
   }
 
   std::uint8_t bits = 8;
@@ -83,8 +84,8 @@ Status LinuxSpiBus::setup(std::uint8_t mode, std::uint32_t speed_hz) {
     return ioctl_failed("SPI_IOC_RD_BITS_PER_WORD", r);
   }
   if (got_bits != 8 && got_bits != 0) {  // 0 means the default, 8
-    return fail(Status(StatusCode::kUnsupported, "spi: 8 bits per word refused"),
-                fmt::format("{}: asked for 8 bits per word, device reports {}", path_, got_bits));
+    return Error(Status(StatusCode::kUnsupported, "spi: 8 bits per word refused"),
+                 fmt::format("{}: asked for 8 bits per word, device reports {}", path_, got_bits));
   }
 
   std::uint32_t speed = speed_hz;
@@ -96,13 +97,13 @@ Status LinuxSpiBus::setup(std::uint8_t mode, std::uint32_t speed_hz) {
     return ioctl_failed("SPI_IOC_RD_MAX_SPEED_HZ", r);
   }
   if (got_speed == 0 || got_speed > speed_hz) {
-    return fail(Status(StatusCode::kUnsupported, "spi: speed did not stick"),
-                fmt::format("{}: asked for at most {} Hz, device reports {} Hz", path_, speed_hz,
-                            got_speed));
+    return Error(Status(StatusCode::kUnsupported, "spi: speed did not stick"),
+                 fmt::format("{}: asked for at most {} Hz, device reports {} Hz", path_, speed_hz,
+                             got_speed));
   }
   mode_ = got_mode;
   speed_hz_ = got_speed;
-  return Status::Ok();
+  return {};
 }
 
 Status LinuxSpiBus::do_read_registers(std::uint8_t first, std::uint8_t* out, std::size_t n,

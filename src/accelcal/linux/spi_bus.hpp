@@ -32,7 +32,7 @@ class LinuxSpiBus final : public LinuxBus {
   ///   kInvalidArgument  mode > 3 or speed_hz == 0
   ///   kUnavailable      cannot open, or the device refused a setting
   ///   kUnsupported      not an spidev device, or a setting did not stick
-  Status open(const std::string& path, std::uint8_t mode, std::uint32_t speed_hz);
+  Expected<void> open(const std::string& path, std::uint8_t mode, std::uint32_t speed_hz);
 
   BusKind kind() const noexcept override { return BusKind::kSpi; }
 
@@ -47,7 +47,7 @@ class LinuxSpiBus final : public LinuxBus {
                            std::chrono::microseconds timeout) noexcept override;
   Status do_write_registers(std::uint8_t first, const std::uint8_t* data, std::size_t n,
                             std::chrono::microseconds timeout) noexcept override;
-  Status setup(std::uint8_t mode, std::uint32_t speed_hz);
+  Expected<void> setup(std::uint8_t mode, std::uint32_t speed_hz);
   Status message(const std::uint8_t* tx, std::uint8_t* rx, std::size_t n, const char* what,
                  std::chrono::microseconds timeout);
 
