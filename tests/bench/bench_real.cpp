@@ -50,6 +50,7 @@
 #include "accelcal/calibration/robust_fit.hpp"
 #include "accelcal/calibration/util.hpp"
 #include "accelcal/io/recording.hpp"
+#include "command.hpp"
 #include "poses.hpp"
 #include "upper_triangular.hpp"
 
@@ -383,7 +384,8 @@ struct FileResult {
 };
 
 std::vector<PoseObservation> read_poses(const fs::path& path, const accelcal::io::ReadOptions& o) {
-  const accelcal::io::Recording rec = accelcal::io::read_recording(path.string(), o, {});
+  const accelcal::io::Recording rec =
+      accelcal::tool::checked_input(accelcal::io::read_recording(path.string(), o, {}));
   std::vector<std::string> warnings;
   const auto found = accelcal::tool::find_poses(rec, warnings);
   for (const std::string& w : warnings) std::printf("  warning: %s\n", w.c_str());

@@ -25,7 +25,9 @@ int main() {
   if (!r.ok()) return 1;
 #if CONSUMER_WITH_IO
   const auto rec = accelcal::io::parse_recording("t,ax\n0,1\n", "inline");
-  if (rec.size() != 1 || rec.axes() != 1) return 2;
+  if (!rec.ok() || rec->size() != 1 || rec->axes() != 1) return 2;
+  const auto bad = accelcal::io::parse_recording("t,ax\n0,x\n", "inline");
+  if (bad.ok() || bad.error().code() != accelcal::StatusCode::kInvalidArgument) return 2;
 #endif
 #if CONSUMER_WITH_CERES
   Eigen::VectorXd x(8);

@@ -54,8 +54,8 @@ TEST_F(CalibrateAny, UnsignedCountsCalibrateAsTheSameRecordingInG) {
   ASSERT_EQ(a.code, 0) << a.err;
   const Outcome b = run("calibrate --input counts.csv --out counts.json --unit counts");
   ASSERT_EQ(b.code, 0) << b.err;
-  const auto cg = accelcal::io::read_calibration(path("g.json").string());
-  const auto cc = accelcal::io::read_calibration(path("counts.json").string());
+  const auto cg = ok(accelcal::io::read_calibration(path("g.json").string()));
+  const auto cc = ok(accelcal::io::read_calibration(path("counts.json").string()));
   EXPECT_EQ(cc.poses, cg.poses);
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR((cc.three.bias[i] - 32768) / 3300, cg.three.bias[i], 1e-2 * cg.three.bias_sigma[i]);
@@ -70,7 +70,7 @@ TEST_F(CalibrateAny, TheProjectsOwnRawCaptureCalibrates) {
             0);
   const Outcome r = run("calibrate --input raw.csv --out cal.json --unit counts");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
+  const auto cal = ok(accelcal::io::read_calibration(path("cal.json").string()));
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(cal.three.scale[i], 16384.0, 0.05 * 16384.0);
 }
 
@@ -90,7 +90,7 @@ TEST_F(CalibrateAny, TheStudysOneAxisTableGivesItsParameters) {
   const Outcome r = run("calibrate --input study1.csv --out cal.json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("cannot be checked by its own data"), std::string::npos) << r.out;
-  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
+  const auto cal = ok(accelcal::io::read_calibration(path("cal.json").string()));
   EXPECT_NEAR(cal.one.a, a, 1e-5);
   EXPECT_NEAR(cal.one.b, b, 1e-5);
 }
@@ -115,7 +115,7 @@ TEST_F(CalibrateAny, TheStudysTwoAxisTableGivesItsParameters) {
   write("study2.csv", s.str());
   const Outcome r = run("calibrate --input study2.csv --out cal.json");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
+  const auto cal = ok(accelcal::io::read_calibration(path("cal.json").string()));
   EXPECT_NEAR(cal.two.a_x, ax, 1e-5);
   EXPECT_NEAR(cal.two.b_x, bx, 1e-5);
   EXPECT_NEAR(cal.two.alpha_deg, alpha, 1e-5);
@@ -154,7 +154,7 @@ TEST_F(CalibrateAny, SixSidesCalibrateAndSayWhatIsHeld) {
   Outcome r = run("calibrate --input six.csv --out cal.json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("held at 0: skew_xy, skew_xz, skew_yz"), std::string::npos) << r.out;
-  auto cal = accelcal::io::read_calibration(path("cal.json").string());
+  auto cal = ok(accelcal::io::read_calibration(path("cal.json").string()));
   EXPECT_EQ(cal.poses, 6);
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(cal.three.bias[i], b[i], 1e-3);
@@ -163,7 +163,7 @@ TEST_F(CalibrateAny, SixSidesCalibrateAndSayWhatIsHeld) {
   EXPECT_EQ(cal.extra["fixed"].size(), 3u);
   r = run("calibrate --input six.csv --out faces.json --faces");
   ASSERT_EQ(r.code, 0) << r.err;
-  cal = accelcal::io::read_calibration(path("faces.json").string());
+  cal = ok(accelcal::io::read_calibration(path("faces.json").string()));
   EXPECT_EQ(cal.method, "known-orientation");
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(cal.three.bias[i], b[i], 1e-3);
 }

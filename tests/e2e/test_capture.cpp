@@ -22,6 +22,7 @@
 
 namespace {
 
+using accelcal_e2e::ok;
 using accelcal_e2e::Outcome;
 using accelcal_e2e::slurp;
 
@@ -46,7 +47,7 @@ TEST_F(Capture, EveryChipAndReadModeCalibratesToTheTruth) {
                             mode);
       ASSERT_EQ(c.code, 0) << c.err;
       EXPECT_NE(c.err.find("13000 samples"), std::string::npos) << c.err;
-      const auto rec = accelcal::io::read_recording(path("rec.csv").string());
+      const auto rec = ok(accelcal::io::read_recording(path("rec.csv").string()));
       ASSERT_EQ(rec.size(), 13000u);
       // The chip's own clock: 10 ms apart (FIFO times follow from it too).
       EXPECT_NEAR(rec.t[1000] - rec.t[999], 0.01, 1e-3);
@@ -63,7 +64,7 @@ TEST_F(Capture, EveryChipAndReadModeCalibratesToTheTruth) {
 
 TEST_F(Capture, RawWritesCounts) {
   ASSERT_EQ(run("capture --device sim --rate 50 --seconds 2 --raw --out raw.csv").code, 0);
-  const auto rec = accelcal::io::read_recording(path("raw.csv").string());
+  const auto rec = ok(accelcal::io::read_recording(path("raw.csv").string()));
   ASSERT_EQ(rec.size(), 100u);
   for (std::size_t i = 0; i < rec.size(); ++i) {
     EXPECT_EQ(rec.az[i], std::round(rec.az[i]));
@@ -88,7 +89,7 @@ TEST_F(Capture, WriteErrorKeepsAValidPartial) {
   const unsigned long kept = std::stoul(c.err.substr(at + 5));
   EXPECT_GT(kept, 100u);
   EXPECT_LT(kept, 6000u);
-  const auto rec = accelcal::io::read_recording(path("rec.csv.partial").string());
+  const auto rec = ok(accelcal::io::read_recording(path("rec.csv.partial").string()));
   EXPECT_EQ(rec.size(), kept);
   EXPECT_LE(std::filesystem::file_size(path("rec.csv.partial")), 50u * 512u);
 }
@@ -108,7 +109,7 @@ TEST_F(Capture, FaultsStopWithExit4AndKeepAValidPartial) {
     EXPECT_NE(r.err.find("out.csv.partial"), std::string::npos) << r.err;
     EXPECT_EQ(slurp(path("out.csv")), "keep me");
     ASSERT_TRUE(std::filesystem::exists(path("out.csv.partial")));
-    const auto rec = accelcal::io::read_recording(path("out.csv.partial").string());
+    const auto rec = ok(accelcal::io::read_recording(path("out.csv.partial").string()));
     EXPECT_GT(rec.size(), 100u);
     EXPECT_LT(rec.size(), 2000u);
     std::filesystem::remove(path("out.csv.partial"));
@@ -130,7 +131,7 @@ TEST_F(Capture, PosesAtTheFullScaleAreNotCalibrated) {
                           " --rate 100 --seconds 130 --out rec.csv --truth truth.json "
                           "--sim-faults stuck:100");
     ASSERT_EQ(c.code, 0) << c.err;
-    const auto rec = accelcal::io::read_recording(path("rec.csv").string());
+    const auto rec = ok(accelcal::io::read_recording(path("rec.csv").string()));
     ASSERT_TRUE(rec.full_scale.has_value());
     EXPECT_NEAR(rec.full_scale->high, 2.0, 0.005);
     EXPECT_NEAR(rec.full_scale->low, -2.0, 0.005);
@@ -216,7 +217,7 @@ TEST_F(Capture, InterruptKeepsThePartial) {
   EXPECT_NE(err.find("interrupted"), std::string::npos) << err;
   EXPECT_NE(err.find("live.csv.partial"), std::string::npos) << err;
   EXPECT_FALSE(std::filesystem::exists(path("live.csv")));
-  const auto rec = accelcal::io::read_recording(path("live.csv.partial").string());
+  const auto rec = ok(accelcal::io::read_recording(path("live.csv.partial").string()));
   EXPECT_GT(rec.size(), 50u);  // about 1.5 s at 100 Hz, paced by the wall clock
   EXPECT_LT(rec.size(), 1000u);
 }

@@ -28,6 +28,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using accelcal_e2e::ok;
 using accelcal_e2e::Outcome;
 using accelcal_e2e::slurp;
 
@@ -124,8 +125,8 @@ TEST_P(FixtureCalibration, RecoversTheTruthWithinItsSigma) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("+-"), std::string::npos) << r.out;
 
-  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
-  const auto truth = accelcal::io::read_calibration(path("rec.truth.json").string());
+  const auto cal = ok(accelcal::io::read_calibration(path("cal.json").string()));
+  const auto truth = ok(accelcal::io::read_calibration(path("rec.truth.json").string()));
   EXPECT_EQ(cal.method, "known-orientation");
   EXPECT_GE(cal.poses, 8);
   EXPECT_GT(cal.samples_used, 1000);
@@ -167,8 +168,8 @@ TEST_F(Cli, FreeCalibrationRecoversBiasAndScale) {
             0);
   const Outcome r = run("calibrate --input rec.csv --out cal.json");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
-  const auto truth = accelcal::io::read_calibration(path("rec.truth.json").string());
+  const auto cal = ok(accelcal::io::read_calibration(path("cal.json").string()));
+  const auto truth = ok(accelcal::io::read_calibration(path("rec.truth.json").string()));
   EXPECT_EQ(cal.method, "gravity-norm");
   EXPECT_EQ(cal.poses, 20);
   for (int i = 0; i < 3; ++i) {
@@ -187,8 +188,8 @@ TEST_F(Cli, FixtureWithoutPoseColumnIsSegmentedByItself) {
       0);
   const Outcome r = run("calibrate --input rec.csv --out cal.json --json");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
-  const auto truth = accelcal::io::read_calibration(path("rec.truth.json").string());
+  const auto cal = ok(accelcal::io::read_calibration(path("cal.json").string()));
+  const auto truth = ok(accelcal::io::read_calibration(path("rec.truth.json").string()));
   EXPECT_EQ(cal.poses, 14);  // six faces and eight corners, each found once
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT(std::abs(cal.three.bias[i] - truth.three.bias[i]), 4.0 * cal.three.bias_sigma[i]);
@@ -202,8 +203,8 @@ TEST_F(Cli, TwoAxisWithoutAnglesUsesTheEllipse) {
   ASSERT_EQ(run("simulate --preset study-2axis --out two.csv --seed 4").code, 0);
   const Outcome r = run("calibrate --input two.csv --out two.json");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto cal = accelcal::io::read_calibration(path("two.json").string());
-  const auto truth = accelcal::io::read_calibration(path("two.truth.json").string());
+  const auto cal = ok(accelcal::io::read_calibration(path("two.json").string()));
+  const auto truth = ok(accelcal::io::read_calibration(path("two.truth.json").string()));
   EXPECT_EQ(cal.method, "gravity-norm");
   EXPECT_EQ(cal.two.alpha_deg, 0.0);
   EXPECT_LT(std::abs(cal.two.beta_deg - (truth.two.beta_deg - truth.two.alpha_deg)),
@@ -231,7 +232,7 @@ TEST_F(Cli, KnownOrientationFitsDriftAndWritesResiduals) {
   EXPECT_LT(j["max_error_over_sigma"].get<double>(), 4.0);
   EXPECT_EQ(j["next_orientations"].size(), 3u);
   EXPECT_GE(j["poses_to_target"].get<int>(), 0);
-  const auto cal = accelcal::io::read_calibration(path("tc.json").string());
+  const auto cal = ok(accelcal::io::read_calibration(path("tc.json").string()));
   EXPECT_TRUE(cal.extra["temperature"].contains("bias_per_c"));
   // The simulator's fixture is off by ~0.05 deg per pose: estimated, not ignored.
   EXPECT_TRUE(cal.extra["fixture_error_estimated"].get<bool>());
@@ -303,7 +304,7 @@ TEST_F(Cli, GravityNormFitsTheDrift) {
   auto norm_rms = [&](const std::string& cal, const std::string& rec) {
     const Outcome a = run("apply --cal " + cal + " --input " + rec + " --out applied.csv");
     EXPECT_EQ(a.code, 0) << a.err;
-    const auto in = accelcal::io::read_recording(path(rec).string());
+    const auto in = ok(accelcal::io::read_recording(path(rec).string()));
     std::istringstream lines(slurp(path("applied.csv")));
     std::string line;
     do std::getline(lines, line);
@@ -335,7 +336,7 @@ TEST_F(Cli, GravityNormFitsTheDrift) {
   // The same recording without temp_c: the drift cannot be applied (the
   // bias of the reference temperature leaves up to 0.5 mg/C x 20 C in the
   // norm), and apply says so.
-  const auto in = accelcal::io::read_recording(path("warm.csv").string());
+  const auto in = ok(accelcal::io::read_recording(path("warm.csv").string()));
   std::string csv = "t,ax,ay,az,pose\n";
   for (std::size_t i = 0; i < in.size(); ++i) {
     csv += std::to_string(in.t[i]) + "," + std::to_string(in.ax[i]) + "," +
@@ -395,7 +396,7 @@ TEST_F(Cli, ApplyWritesTheContractColumnsForEachModel) {
     do std::getline(lines, line);
     while (!line.empty() && line[0] == '#');
     EXPECT_EQ(line, c.header);
-    const auto in = accelcal::io::read_recording(path("rec.csv").string());
+    const auto in = ok(accelcal::io::read_recording(path("rec.csv").string()));
     std::size_t rows = 0;
     double worst = 0.0;
     while (std::getline(lines, line)) {
@@ -492,8 +493,8 @@ TEST_F(Cli, BlobRoundTripAndCorruptBlobRefused) {
   EXPECT_EQ(fs::file_size(path("cal.bin")), 60u);
   r = run("apply --blob cal.bin --out back.json");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto a = accelcal::io::read_calibration(path("cal.json").string());
-  const auto b = accelcal::io::read_calibration(path("back.json").string());
+  const auto a = ok(accelcal::io::read_calibration(path("cal.json").string()));
+  const auto b = ok(accelcal::io::read_calibration(path("back.json").string()));
   EXPECT_EQ(b.method, "from-blob");
   // Stored as IEEE-754 binary32: equal to float precision.
   EXPECT_LT((a.three.correction - b.three.correction).cwiseAbs().maxCoeff(), 1e-6);
@@ -560,7 +561,7 @@ TEST_F(Cli, SimulateIsReproducibleAndFollowsTheRecordingFormat) {
   };
   EXPECT_TRUE(data("a.csv") == data("b.csv")) << "same seed, different recordings";
   EXPECT_FALSE(data("a.csv") == data("c.csv")) << "different seeds, same recording";
-  const auto rec = accelcal::io::read_recording(path("a.csv").string());
+  const auto rec = ok(accelcal::io::read_recording(path("a.csv").string()));
   EXPECT_EQ(rec.axes(), 2);
   EXPECT_TRUE(rec.has(accelcal::io::Column::kPhiDeg));
   EXPECT_FALSE(rec.has(accelcal::io::Column::kAy));
@@ -652,8 +653,8 @@ TEST_F(Cli, PosesAtTheFullScaleAreLeftOut) {
   EXPECT_NE(r.err.find("poses read at the full scale (-1 .. 1) and were not used"),
             std::string::npos)
       << r.err;
-  const auto cal = accelcal::io::read_calibration(path("cal.json").string());
-  const auto truth = accelcal::io::read_calibration(path("rec.truth.json").string());
+  const auto cal = ok(accelcal::io::read_calibration(path("cal.json").string()));
+  const auto truth = ok(accelcal::io::read_calibration(path("rec.truth.json").string()));
   EXPECT_LT(cal.poses, truth.poses);
   EXPECT_GE(cal.poses, 8);
   // 5σ, not 4: the swing's tail left in a plain mean pulls it towards zero

@@ -24,6 +24,7 @@
 
 namespace {
 
+using accelcal_e2e::ok;
 using accelcal_e2e::Outcome;
 using accelcal_e2e::slurp;
 
@@ -53,7 +54,7 @@ TEST_F(Guide, UnattendedSessionReachesTheTarget) {
     ASSERT_EQ(z.size(), 6u) << r.out;
     for (double v : z) EXPECT_LT(std::abs(v), 4.0) << r.out;
     const accelcal::io::CalibrationFile cal =
-        accelcal::io::read_calibration(path("cal.json").string());
+        ok(accelcal::io::read_calibration(path("cal.json").string()));
     EXPECT_EQ(cal.method, "gravity-norm");
     EXPECT_GE(cal.poses, 12);
     for (int i = 0; i < 3; ++i) {
@@ -71,7 +72,7 @@ TEST_F(Guide, UnattendedSessionReachesTheTarget) {
 TEST_F(Guide, RecordKeepsTheRawRecording) {
   const Outcome r = run("guide --device sim --yes --out cal.json --record rec.csv --seed 4");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto rec = accelcal::io::read_recording(path("rec.csv").string());
+  const auto rec = ok(accelcal::io::read_recording(path("rec.csv").string()));
   EXPECT_GT(rec.size(), 2000u);
   EXPECT_EQ(rec.axes(), 3);
   EXPECT_NEAR(rec.t[1] - rec.t[0], 0.01, 1e-9);  // the chip's 100 Hz
@@ -95,7 +96,7 @@ TEST_F(Guide, ADeviceThatFailsMidSession) {
   EXPECT_NE(r.err.find("no calibration written"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(path("cal.json")));
   EXPECT_FALSE(std::filesystem::exists(path("rec.csv")));
-  const auto rec = accelcal::io::read_recording(path("rec.csv.partial").string());
+  const auto rec = ok(accelcal::io::read_recording(path("rec.csv.partial").string()));
   EXPECT_GT(rec.size(), 1000u);
 }
 
@@ -109,7 +110,7 @@ TEST_F(Guide, AFullDiskStopsWithAValidRecord) {
   EXPECT_NE(r.err.find("no calibration written"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(path("cal.json")));
   EXPECT_FALSE(std::filesystem::exists(path("rec.csv")));
-  const auto rec = accelcal::io::read_recording(path("rec.csv.partial").string());
+  const auto rec = ok(accelcal::io::read_recording(path("rec.csv.partial").string()));
   EXPECT_GT(rec.size(), 100u);
 }
 
@@ -127,7 +128,7 @@ TEST_F(Guide, AnAxisAtItsFullScaleIsNeverUsed) {
   EXPECT_NE(r.err.find("no calibration written"), std::string::npos) << r.err;
   EXPECT_EQ(r.out.find("measured (pose"), std::string::npos) << r.out;
   EXPECT_EQ(slurp(path("cal.json")), "keep me");
-  const auto rec = accelcal::io::read_recording(path("rec.csv.partial").string());
+  const auto rec = ok(accelcal::io::read_recording(path("rec.csv.partial").string()));
   ASSERT_TRUE(rec.full_scale.has_value());
   EXPECT_EQ(rec.full_scale->low, -2.0);
   EXPECT_EQ(rec.full_scale->high, 511.0 / 256.0);  // ADXL345 full resolution, 10 bits

@@ -22,6 +22,7 @@
 
 namespace {
 
+using accelcal_e2e::ok;
 using accelcal_e2e::Outcome;
 using accelcal_e2e::slurp;
 namespace io = accelcal::io;
@@ -63,7 +64,7 @@ class InputLayouts : public accelcal_e2e::ToolTest {
   void simulate(const std::string& preset) {
     const Outcome s = run("simulate --preset " + preset + " --seed 5 --out sim.csv");
     ASSERT_EQ(s.code, 0) << s.err;
-    rec_ = io::read_recording(path("sim.csv").string());
+    rec_ = ok(io::read_recording(path("sim.csv").string()));
     ASSERT_GT(rec_.size(), 1000u);
     write_layout("contract.csv", "", axis_names(), "t",
                  [](std::size_t i) { return num(static_cast<double>(i) / kRate); });

@@ -27,7 +27,7 @@ class RealRecordings : public ToolTest {
     const std::string input = "'" + (accelcal::test::real_dir() / name).string() + "'";
     *r = run("calibrate --input " + input + " " + options + " --out cal.json");
     if (r->code != 0) return {};
-    return accelcal::io::read_calibration(path("cal.json").string());
+    return ok(accelcal::io::read_calibration(path("cal.json").string()));
   }
 };
 

@@ -13,12 +13,23 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
+#include <type_traits>
+#include <utility>
 
 namespace accelcal_e2e {
 
 namespace fs = std::filesystem;
+
+/// The value of an io call that must succeed (an accelcal::Expected); its
+/// Error's message fails the test otherwise.
+template <typename E>
+auto ok(E&& result) -> typename std::decay_t<E>::value_type {
+  if (!result.ok()) throw std::runtime_error(result.error().message());
+  return std::forward<E>(result).value();
+}
 
 struct Outcome {
   int code = -1;

@@ -2,8 +2,8 @@
 // Fuzz harness: the calibration JSON reader (src/accelcal/io/calibration_json.hpp)
 // and what apply and report do with what it accepts.
 //
-// Any bytes: parse_calibration either refuses them with an InputError naming
-// the file, or returns a calibration the contract allows (finite values,
+// Any bytes: parse_calibration either refuses them with an Error naming the
+// file (kInvalidArgument), or returns a calibration the contract allows (finite values,
 // sigmas >= 0, no zero scale, an invertible correction, a complete drift).
 // What it accepts the writer writes, and that text reads back to the same
 // doubles and the same extra keys. The drift and the models apply builds
@@ -17,13 +17,13 @@
 #include <cstring>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "accelcal/axis1.hpp"
 #include "accelcal/axis2.hpp"
 #include "accelcal/axis3.hpp"
 #include "accelcal/impl/math.hpp"
 #include "accelcal/io/calibration_json.hpp"
-#include "accelcal/io/errors.hpp"
 #include "fuzz_check.hpp"
 
 namespace io = accelcal::io;
@@ -159,14 +159,17 @@ void check_apply(const io::CalibrationFile& cal) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  io::CalibrationFile cal;
-  try {
-    cal = io::parse_calibration(text, "fuzz.json");
-  } catch (const io::InputError& e) {
-    FUZZ_CHECK(std::string(e.what()).rfind("fuzz.json", 0) == 0);
-    FUZZ_CHECK(!e.problem().empty());
+  accelcal::Expected<io::CalibrationFile> parsed = io::parse_calibration(text, "fuzz.json");
+  if (!parsed.ok()) {
+    const std::string& message = parsed.error().message();
+    FUZZ_CHECK(parsed.error().code() == accelcal::StatusCode::kInvalidArgument);
+    FUZZ_CHECK(message.rfind("fuzz.json", 0) == 0);
+    // "fuzz.json: problem" or "fuzz.json:LINE: problem", the problem not empty.
+    const std::size_t gap = message.find(": ");
+    FUZZ_CHECK(gap != std::string::npos && gap + 2 < message.size());
     return 0;
   }
+  const io::CalibrationFile cal = std::move(parsed).value();
   check_allowed(cal);
   FUZZ_CHECK(io::calibration_problem(cal).empty());
   const std::optional<io::BiasDrift> drift = io::bias_drift(cal);
@@ -176,7 +179,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // accelcal writes what it read, and reads it back unchanged (any throw
   // here escapes and is reported as a crash).
   const std::string again = io::calibration_to_text(cal);
-  const io::CalibrationFile back = io::parse_calibration(again, "again.json");
-  check_same(cal, back);
+  const accelcal::Expected<io::CalibrationFile> back = io::parse_calibration(again, "again.json");
+  FUZZ_CHECK(back.ok());
+  check_same(cal, *back);
   return 0;
 }

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Fuzz harness: the recording CSV reader (src/accelcal/io/recording.hpp).
 //
-// Any bytes: the reader either refuses them with an InputError "FILE:LINE:
-// ..." or returns a recording that keeps the contract's promises (a model's
+// Any bytes: the reader either refuses them with an Error "FILE:LINE: ..."
+// (kInvalidArgument) or returns a recording that keeps the contract's promises (a model's
 // axis set, finite numbers, t never decreasing). The streaming reader, in
 // chunks, accepts and refuses exactly what the whole-file reader does, and
 // what was read, written back in the shortest form, reads back bit for bit.
@@ -14,10 +14,10 @@
 #include <cstring>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "accelcal/io/csv_writer.hpp"
-#include "accelcal/io/errors.hpp"
 #include "accelcal/io/recording.hpp"
 #include "fuzz_check.hpp"
 
@@ -108,6 +108,18 @@ std::string rewrite(const io::Recording& rec) {
   return text;
 }
 
+// The line a refusal names: N in "fuzz.csv:N: ...", else 0.
+long long line_of(const std::string& message) {
+  const std::string prefix = "fuzz.csv:";
+  if (message.rfind(prefix, 0) != 0) return 0;
+  long long line = 0;
+  std::size_t i = prefix.size();
+  for (; i < message.size() && std::isdigit(static_cast<unsigned char>(message[i])); ++i) {
+    line = line * 10 + (message[i] - '0');
+  }
+  return i > prefix.size() && message.compare(i, 2, ": ") == 0 ? line : 0;
+}
+
 void append(io::Recording& all, const io::Recording& chunk) {
   for (std::size_t i = 0; i < chunk.size(); ++i) all.push_back(chunk.sample(i));
 }
@@ -118,39 +130,50 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   std::optional<io::Recording> whole;
   std::string refusal;
-  try {
-    whole = io::parse_recording(text, "fuzz.csv");
-  } catch (const io::InputError& e) {
+  if (accelcal::Expected<io::Recording> r = io::parse_recording(text, "fuzz.csv"); r.ok()) {
+    whole = std::move(r).value();
+  } else {
     // Every refusal names the file and a line that exists.
-    refusal = e.what();
-    FUZZ_CHECK(e.line() >= 1);
+    refusal = r.error().message();
+    FUZZ_CHECK(r.error().code() == accelcal::StatusCode::kInvalidArgument);
+    const long long line = line_of(refusal);
+    FUZZ_CHECK(line >= 1);
     const std::size_t lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
-    FUZZ_CHECK(static_cast<std::size_t>(e.line()) <= lines + 1);
-    FUZZ_CHECK(refusal.rfind("fuzz.csv:" + std::to_string(e.line()) + ": ", 0) == 0);
+    FUZZ_CHECK(static_cast<std::size_t>(line) <= lines + 1);
   }
 
   // The streaming reader, a few rows at a time, agrees with the whole read.
   const std::size_t rows_per_chunk = 1 + size % 5;
-  try {
-    io::RecordingReader reader = io::RecordingReader::from_string(text, "fuzz.csv");
+  std::string streamed_refusal;
+  if (accelcal::Expected<io::RecordingReader> reader =
+          io::RecordingReader::from_string(text, "fuzz.csv");
+      reader.ok()) {
     io::Recording all;
-    all.layout = reader.layout();
+    all.layout = reader->layout();
     io::Recording chunk;
-    while (reader.next_chunk(chunk, rows_per_chunk) > 0) {
+    for (;;) {
+      const accelcal::Expected<std::size_t> n = reader->next_chunk(chunk, rows_per_chunk);
+      if (!n.ok()) streamed_refusal = n.error().message();
+      if (!n.ok() || *n == 0) break;
       FUZZ_CHECK(chunk.size() <= rows_per_chunk);
       append(all, chunk);
     }
-    FUZZ_CHECK(whole.has_value());
-    check_same(*whole, all);
-  } catch (const io::InputError& e) {
-    FUZZ_CHECK(!whole.has_value());
-    FUZZ_CHECK(refusal == e.what());
+    if (streamed_refusal.empty()) {
+      FUZZ_CHECK(whole.has_value());
+      check_same(*whole, all);
+    }
+  } else {
+    streamed_refusal = reader.error().message();
   }
+  FUZZ_CHECK(whole.has_value() == streamed_refusal.empty());
+  FUZZ_CHECK(refusal == streamed_refusal);
 
   if (whole) {
     check_recording(*whole);
-    const io::Recording again = io::parse_recording(rewrite(*whole), "rewritten.csv");
-    check_same(*whole, again);
+    const accelcal::Expected<io::Recording> again =
+        io::parse_recording(rewrite(*whole), "rewritten.csv");
+    FUZZ_CHECK(again.ok());
+    check_same(*whole, *again);
   }
   return 0;
 }

@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -16,6 +17,7 @@
 namespace {
 
 using namespace accelcal::io;
+using accelcal::Expected;
 
 constexpr std::size_t kRows = 1000000;
 
@@ -42,7 +44,7 @@ const std::string& bench_file() {
     const std::string p = (std::filesystem::temp_directory_path() /
                            ("accelcal-bench-csv-" + std::to_string(::getpid()) + ".csv"))
                               .string();
-    write_recording(p, make_recording(kRows));
+    if (!write_recording(p, make_recording(kRows)).ok()) std::abort();
     return p;
   }();
   return path;
@@ -52,9 +54,9 @@ void BM_ReadWholeFile(benchmark::State& state) {
   const std::string& path = bench_file();
   const auto bytes = std::filesystem::file_size(path);
   for (auto _ : state) {
-    Recording r = read_recording(path);
-    benchmark::DoNotOptimize(r.az.data());
-    if (r.size() != kRows) state.SkipWithError("wrong row count");
+    Expected<Recording> r = read_recording(path);
+    if (!r.ok() || r->size() != kRows) state.SkipWithError("wrong row count");
+    if (r.ok()) benchmark::DoNotOptimize(r->az.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(kRows));
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(bytes));
@@ -65,11 +67,17 @@ void BM_ReadStreaming(benchmark::State& state) {
   const std::string& path = bench_file();
   const auto bytes = std::filesystem::file_size(path);
   for (auto _ : state) {
-    RecordingReader reader(path);
+    Expected<RecordingReader> reader = RecordingReader::open(path);
+    if (!reader.ok()) {
+      state.SkipWithError("cannot open");
+      break;
+    }
     Sample s;
     double sum = 0.0;
     std::size_t n = 0;
-    while (reader.next(s)) {
+    for (;;) {
+      const Expected<bool> more = reader->next(s);
+      if (!more.ok() || !*more) break;
       sum += s.az;
       ++n;
     }
@@ -85,7 +93,8 @@ void BM_Write(benchmark::State& state) {
   static const Recording rec = make_recording(kRows);
   const std::string out = bench_file() + ".out";
   for (auto _ : state) {
-    write_recording(out, rec);  // includes fsync and rename, as the tool does
+    // Includes fsync and rename, as the tool does.
+    if (!write_recording(out, rec).ok()) state.SkipWithError("write failed");
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(kRows));
   state.SetBytesProcessed(state.iterations() *

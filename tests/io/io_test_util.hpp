@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Helpers shared by the accelcal::io tests: a private temp folder per test
-// and a check that a call fails with the expected InputError.
+// and checks that a call succeeds, or fails with the expected Error.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -9,10 +9,13 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 
+#include "accelcal/expected.hpp"
 #include "accelcal/io/errors.hpp"
 
 namespace accelcal::io::test {
@@ -64,23 +67,42 @@ inline std::string slurp(const std::string& path) {
   return s.str();
 }
 
-/// Runs `fn`, which must throw InputError at `line` (0: none) with a
-/// message containing `needle`. Returns the full message.
-inline std::string expect_input_error(const std::function<void()>& fn, long long line,
-                                      const std::string& needle) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.line(), line) << e.what();
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos)
-        << "message: " << e.what() << "\nexpected to contain: " << needle;
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
+/// The value of an io call that must succeed; its Error's message fails
+/// the test otherwise.
+template <typename T>
+T ok(Expected<T> result) {
+  if (!result.ok()) throw std::runtime_error(result.error().message());
+  if constexpr (!std::is_void_v<T>) return std::move(result).value();
+}
+
+/// The line an io message names: N for "FILE:N: ...", 0 for "FILE: ...".
+inline long long line_of(const std::string& message) {
+  const std::size_t colon = message.find(':');
+  if (colon == std::string::npos) return -1;
+  std::size_t i = colon + 1;
+  long long line = 0;
+  while (i < message.size() && message[i] >= '0' && message[i] <= '9') {
+    line = line * 10 + (message[i] - '0');
+    ++i;
+  }
+  return i > colon + 1 && i < message.size() && message[i] == ':' ? line : 0;
+}
+
+/// `result` must be an Error with `code`, naming `line` (0: none), whose
+/// message contains `needle`. Returns the full message.
+template <typename T>
+std::string expect_input_error(const Expected<T>& result, long long line, const std::string& needle,
+                               StatusCode code = StatusCode::kInvalidArgument) {
+  if (result.ok()) {
+    ADD_FAILURE() << "no Error (expected line " << line << ", '" << needle << "')";
     return {};
   }
-  ADD_FAILURE() << "no InputError thrown (expected line " << line << ", '" << needle << "')";
-  return {};
+  const std::string& msg = result.error().message();
+  EXPECT_EQ(result.error().code(), code) << msg;
+  EXPECT_EQ(line_of(msg), line) << msg;
+  EXPECT_NE(msg.find(needle), std::string::npos)
+      << "message: " << msg << "\nexpected to contain: " << needle;
+  return msg;
 }
 
 }  // namespace accelcal::io::test

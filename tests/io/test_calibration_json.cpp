@@ -17,6 +17,7 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 using test::expect_input_error;
+using test::ok;
 using test::TempDir;
 
 CalibrationFile one_axis() {
@@ -79,8 +80,8 @@ bool same(double a, double b) {
 TEST(io_CalibrationJson, OneAxisRoundTrip) {
   TempDir dir;
   const std::string path = dir.file("cal1.json");
-  write_calibration(path, one_axis());
-  const CalibrationFile c = read_calibration(path);
+  ok(write_calibration(path, one_axis()));
+  const CalibrationFile c = ok(read_calibration(path));
   EXPECT_EQ(c.axes, 1);
   EXPECT_EQ(c.method, "closed-form");
   EXPECT_TRUE(same(c.one.a, 1.00607));
@@ -99,7 +100,7 @@ TEST(io_CalibrationJson, OneAxisRoundTrip) {
 
 TEST(io_CalibrationJson, TwoAxisRoundTripIsExact) {
   const CalibrationFile in = two_axis();
-  const CalibrationFile c = parse_calibration(calibration_to_text(in), "m");
+  const CalibrationFile c = ok(parse_calibration(calibration_to_text(in), "m"));
   EXPECT_EQ(c.axes, 2);
   EXPECT_TRUE(same(c.residual_rms, 0.1 + 0.2));
   EXPECT_TRUE(same(c.two.alpha_deg, -3.051616));
@@ -112,7 +113,7 @@ TEST(io_CalibrationJson, TwoAxisRoundTripIsExact) {
 TEST(io_CalibrationJson, ThreeAxisRoundTripKeepsExtras) {
   const CalibrationFile in = three_axis();
   const std::string text = calibration_to_text(in);
-  const CalibrationFile c = parse_calibration(text, "m");
+  const CalibrationFile c = ok(parse_calibration(text, "m"));
   EXPECT_EQ(c.three.bias, in.three.bias);
   EXPECT_EQ(c.three.scale, in.three.scale);
   EXPECT_TRUE(same(c.three.scale[2], 1.0 / 3.0));
@@ -131,7 +132,7 @@ TEST(io_CalibrationJson, UnknownKeysOfTheFileAreKept) {
   Json j = calibration_to_json(one_axis());
   j["temperature_terms"] = {{"a_per_c", 1e-5}};
   j["scale"] = "not ours in a 1-axis file";  // a 3-axis key in a 1-axis file is just extra
-  const CalibrationFile c = parse_calibration(j.dump(), "m");
+  const CalibrationFile c = ok(parse_calibration(j.dump(), "m"));
   EXPECT_EQ(c.extra["temperature_terms"]["a_per_c"], 1e-5);
   EXPECT_EQ(c.extra["scale"], "not ours in a 1-axis file");
   const Json back = calibration_to_json(c);
@@ -142,15 +143,15 @@ TEST(io_CalibrationJson, StdinAndStdout) {
   EXPECT_EQ(input_display_name("-"), "<stdin>");
   TempDir dir;
   // "-" to stdout is exercised by the tool; here the missing file message.
-  expect_input_error([&] { (void)read_calibration(dir.file("none.json")); }, 0,
-                     dir.file("none.json") + ": cannot open: No such file or directory");
+  expect_input_error(read_calibration(dir.file("none.json")), 0,
+                     dir.file("none.json") + ": cannot open: No such file or directory",
+                     StatusCode::kUnavailable);
 }
 
 // --- refusals ---------------------------------------------------------------
 
 void expect_refused(const Json& j, const std::string& needle) {
-  const std::string msg =
-      expect_input_error([&] { (void)parse_calibration(j.dump(2), "cal.json"); }, 0, needle);
+  const std::string msg = expect_input_error(parse_calibration(j.dump(2), "cal.json"), 0, needle);
   if (!msg.empty()) {
     EXPECT_EQ(msg.rfind("cal.json: ", 0), 0u) << msg;
   }
@@ -158,16 +159,16 @@ void expect_refused(const Json& j, const std::string& needle) {
 
 TEST(io_CalibrationJson, InvalidJsonHasLineAndColumn) {
   const std::string text = "{\n  \"format\": \"accelcal-calibration\",\n  \"version\": 1,,\n}\n";
-  const std::string msg = expect_input_error([&] { (void)parse_calibration(text, "cal.json"); }, 3,
-                                             "invalid JSON at column 16");
+  const std::string msg =
+      expect_input_error(parse_calibration(text, "cal.json"), 3, "invalid JSON at column 16");
   EXPECT_EQ(msg.rfind("cal.json:3: invalid JSON at column 16: syntax error", 0), 0u) << msg;
-  expect_input_error([] { (void)parse_calibration("", "e.json"); }, 1,
+  expect_input_error(parse_calibration("", "e.json"), 1,
                      "e.json:1: empty file: expected a calibration JSON object");
-  expect_input_error([] { (void)parse_calibration("\n  \n", "e.json"); }, 1, "empty file");
-  expect_input_error([] { (void)parse_calibration("{\n\"format\": tru\n}", "e.json"); }, 2,
+  expect_input_error(parse_calibration("\n  \n", "e.json"), 1, "empty file");
+  expect_input_error(parse_calibration("{\n\"format\": tru\n}", "e.json"), 2,
                      "e.json:2: invalid JSON at column");
-  expect_input_error([] { (void)parse_calibration("{\"a\": NaN}", "e.json"); }, 1, "invalid JSON");
-  expect_input_error([] { (void)parse_calibration("{} trailing", "e.json"); }, 1, "invalid JSON");
+  expect_input_error(parse_calibration("{\"a\": NaN}", "e.json"), 1, "invalid JSON");
+  expect_input_error(parse_calibration("{} trailing", "e.json"), 1, "invalid JSON");
 }
 
 TEST(io_CalibrationJson, WrongFormatOrVersion) {
@@ -187,7 +188,7 @@ TEST(io_CalibrationJson, WrongFormatOrVersion) {
   j["version"] = 1.5;
   expect_refused(j, "'version' must be an integer, not 1.5");
   j["version"] = 1.0;  // an integral float is an integer
-  EXPECT_NO_THROW((void)parse_calibration(j.dump(), "m"));
+  EXPECT_NO_THROW((void)ok(parse_calibration(j.dump(), "m")));
 }
 
 // Nesting is bounded: 100 000 nested arrays in a kept key overflowed the
@@ -199,8 +200,8 @@ TEST(io_CalibrationJson, DeepNestingIsRefused) {
   const auto nested = [&](std::size_t depth) {
     return text + ",\"notes\":" + std::string(depth, '[') + std::string(depth, ']') + "}";
   };
-  EXPECT_NO_THROW((void)parse_calibration(nested(60), "cal.json"));
-  expect_input_error([&] { (void)parse_calibration(nested(100000), "cal.json"); }, 0,
+  EXPECT_NO_THROW((void)ok(parse_calibration(nested(60), "cal.json")));
+  expect_input_error(parse_calibration(nested(100000), "cal.json"), 0,
                      "cal.json: JSON nested more than 64 levels deep: not a calibration file");
 }
 
@@ -236,7 +237,7 @@ TEST(io_CalibrationJson, MissingOrNonFiniteNumbers) {
   const std::string from = "\"b\": -0.07524";
   text.replace(text.find(from), from.size(), "\"b\": 1e999");
   expect_input_error(
-      [&] { (void)parse_calibration(text, "cal.json"); }, 0,
+      parse_calibration(text, "cal.json"), 0,
       "cal.json: invalid JSON: number overflow parsing '1e999' (not a finite number)");
   Json j = calibration_to_json(one_axis());
   j["a"] = "1.0";
@@ -279,7 +280,7 @@ TEST(io_CalibrationJson, WrongArrayShapes) {
 TEST(io_CalibrationJson, TemperatureDrift) {
   CalibrationFile c = two_axis();
   c.extra["temperature"] = {{"reference_c", 30.0}, {"bias_per_c", Json::array({1e-4, -2e-4})}};
-  const CalibrationFile back = parse_calibration(calibration_to_json(c).dump(), "t.json");
+  const CalibrationFile back = ok(parse_calibration(calibration_to_json(c).dump(), "t.json"));
   const std::optional<BiasDrift> d = bias_drift(back);
   ASSERT_TRUE(d.has_value());
   EXPECT_EQ(d->reference_c, 30.0);
@@ -335,7 +336,7 @@ TEST(io_CalibrationJson, ZeroScale) {
   expect_refused(j, "'scale[0]' is -1");
   j = calibration_to_json(one_axis());
   j["a"] = -1.0;  // an inverted axis is a valid sensor
-  EXPECT_NO_THROW((void)parse_calibration(j.dump(), "m"));
+  EXPECT_NO_THROW((void)ok(parse_calibration(j.dump(), "m")));
 }
 
 TEST(io_CalibrationJson, SingularCorrection) {
@@ -352,7 +353,7 @@ TEST(io_CalibrationJson, SingularCorrection) {
   // A uniformly tiny matrix is well conditioned: raw counts may need it.
   j["correction"] = Json::array(
       {Json::array({1e-3, 0, 0}), Json::array({0, 1e-3, 0}), Json::array({0, 0, 1e-3})});
-  EXPECT_NO_THROW((void)parse_calibration(j.dump(), "m"));
+  EXPECT_NO_THROW((void)ok(parse_calibration(j.dump(), "m")));
 }
 
 TEST(io_CalibrationJson, WriterRefusesWhatTheReaderWould) {
@@ -362,21 +363,21 @@ TEST(io_CalibrationJson, WriterRefusesWhatTheReaderWould) {
   EXPECT_EQ(calibration_problem(c), "'a' is not a finite number");
   EXPECT_EQ(calibration_problem(three_axis()), "");
   TempDir dir;
-  EXPECT_THROW(write_calibration(dir.file("bad.json"), c), std::invalid_argument);
+  EXPECT_THROW((void)write_calibration(dir.file("bad.json"), c), std::invalid_argument);
   EXPECT_TRUE(dir.entries().empty());
 }
 
 TEST(io_CalibrationJson, RewriteOverExistingIsAtomic) {
   TempDir dir;
   const std::string path = dir.file("cal.json");
-  write_calibration(path, one_axis());
+  ok(write_calibration(path, one_axis()));
   const std::string before = test::slurp(path);
   CalibrationFile bad = one_axis();
   bad.one.a = 0.0;
-  EXPECT_THROW(write_calibration(path, bad), std::invalid_argument);
+  EXPECT_THROW((void)write_calibration(path, bad), std::invalid_argument);
   EXPECT_EQ(test::slurp(path), before);
-  write_calibration(path, three_axis());
-  EXPECT_EQ(read_calibration(path).axes, 3);
+  ok(write_calibration(path, three_axis()));
+  EXPECT_EQ(ok(read_calibration(path)).axes, 3);
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"cal.json"});
 }
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "accelcal/io/csv_writer.hpp"
+#include "accelcal/io/input.hpp"
 #include "accelcal/io/recording.hpp"
 #include "io_test_util.hpp"
 
@@ -22,14 +23,15 @@ namespace accelcal::io {
 namespace {
 
 using test::expect_input_error;
+using test::ok;
 using test::TempDir;
 
 Recording parse(const std::string& text) {
-  return parse_recording(text, "rec.csv");
+  return ok(parse_recording(text, "rec.csv"));
 }
 
 void expect_refused(const std::string& text, long long line, const std::string& needle) {
-  const std::string msg = expect_input_error([&] { (void)parse(text); }, line, needle);
+  const std::string msg = expect_input_error(parse_recording(text, "rec.csv"), line, needle);
   if (line > 0 && !msg.empty()) {
     EXPECT_EQ(msg.rfind("rec.csv:" + std::to_string(line) + ": ", 0), 0u) << msg;
   }
@@ -176,8 +178,8 @@ TEST(io_CsvReader, NanAndInfinityRefused) {
 
 TEST(io_CsvReader, LongFieldIsQuotedShort) {
   const std::string junk(500, 'x');
-  const std::string msg =
-      expect_input_error([&] { (void)parse("t,ax\n0," + junk + "\n"); }, 2, "...' is not a number");
+  const std::string msg = expect_input_error(parse_recording("t,ax\n0," + junk + "\n", "rec.csv"),
+                                             2, "...' is not a number");
   EXPECT_LT(msg.size(), 150u);
 }
 
@@ -291,7 +293,7 @@ TEST(io_CsvReader, FullScaleComment) {
   ASSERT_EQ(bad_first.warnings.size(), 2u);
   EXPECT_EQ(bad_first.warnings[1], "rec.csv:2: a second full-scale comment; the first one counts");
   // The streaming reader knows it after the header, before any sample.
-  RecordingReader reader = RecordingReader::from_string("# full-scale: -8 8\nt,ax\n0,1\n", "s");
+  RecordingReader reader = ok(RecordingReader::from_string("# full-scale: -8 8\nt,ax\n0,1\n", "s"));
   ASSERT_TRUE(reader.full_scale().has_value());
   EXPECT_EQ(reader.full_scale()->low, -8.0);
 }
@@ -305,17 +307,19 @@ TEST(io_CsvReader, HeaderOnlyIsAnEmptyRecording) {
 TEST(io_CsvReader, MissingAndUnreadableFiles) {
   TempDir dir;
   const std::string missing = dir.file("nope.csv");
-  const std::string msg = expect_input_error([&] { (void)read_recording(missing); }, 0,
-                                             missing + ": cannot open: No such file or directory");
+  const std::string msg = expect_input_error(read_recording(missing), 0,
+                                             missing + ": cannot open: No such file or directory",
+                                             StatusCode::kUnavailable);
   EXPECT_EQ(msg, missing + ": cannot open: No such file or directory");
-  expect_input_error([&] { (void)read_recording(dir.path().string()); }, 0,
-                     dir.path().string() + ": cannot read: is a directory");
+  expect_input_error(read_recording(dir.path().string()), 0,
+                     dir.path().string() + ": cannot read: is a directory",
+                     StatusCode::kUnavailable);
   if (::geteuid() != 0) {  // root reads anything
     const std::string locked = dir.file("locked.csv");
     test::write_file(locked, "t,ax\n0,1\n");
     ASSERT_EQ(::chmod(locked.c_str(), 0), 0);
-    expect_input_error([&] { (void)read_recording(locked); }, 0,
-                       locked + ": cannot open: Permission denied");
+    expect_input_error(read_recording(locked), 0, locked + ": cannot open: Permission denied",
+                       StatusCode::kUnavailable);
   }
 }
 
@@ -323,8 +327,7 @@ TEST(io_CsvReader, ErrorNamesTheFileOnDisk) {
   TempDir dir;
   const std::string path = dir.file("bad.csv");
   test::write_file(path, "t,ax\n0,1\n0,x\n");
-  const std::string msg =
-      expect_input_error([&] { (void)read_recording(path); }, 3, "not a number");
+  const std::string msg = expect_input_error(read_recording(path), 3, "not a number");
   EXPECT_EQ(msg, path + ":3: column 'ax': 'x' is not a number");
 }
 
@@ -339,7 +342,7 @@ TEST(io_CsvReader, ReadsStdinForDash) {
   ::close(fd);
   Recording r;
   try {
-    r = read_recording("-");
+    r = ok(read_recording("-"));
   } catch (...) {
     ::dup2(saved, STDIN_FILENO);
     throw;
@@ -359,7 +362,7 @@ TEST(io_CsvReader, StdinErrorsSayStdin) {
   ::close(fds[1]);
   ::dup2(fds[0], STDIN_FILENO);
   ::close(fds[0]);
-  const std::string msg = expect_input_error([] { (void)read_recording("-"); }, 3, "column 't'");
+  const std::string msg = expect_input_error(read_recording("-"), 3, "column 't'");
   ::dup2(saved, STDIN_FILENO);
   ::close(saved);
   EXPECT_EQ(msg.rfind("<stdin>:3: ", 0), 0u) << msg;
@@ -384,14 +387,14 @@ TEST(io_CsvReader, StreamingMatchesWholeFile) {
   TempDir dir;
   const std::string path = dir.file("big.csv");
   test::write_file(path, big_recording(120000, 1, false));
-  const Recording whole = read_recording(path);
+  const Recording whole = ok(read_recording(path));
   ASSERT_EQ(whole.size(), 120000u);
 
-  RecordingReader reader(path);
+  RecordingReader reader = ok(RecordingReader::open(path));
   EXPECT_EQ(reader.layout().axes, 3);
   Sample s;
   std::size_t i = 0;
-  while (reader.next(s)) {
+  while (ok(reader.next(s))) {
     ASSERT_LT(i, whole.size());
     ASSERT_EQ(s.t, whole.t[i]);
     ASSERT_EQ(s.ax, whole.ax[i]);
@@ -402,12 +405,12 @@ TEST(io_CsvReader, StreamingMatchesWholeFile) {
     ++i;
   }
   EXPECT_EQ(i, whole.size());
-  EXPECT_FALSE(reader.next(s));  // stays at the end
+  EXPECT_FALSE(ok(reader.next(s)));  // stays at the end
 
-  RecordingReader chunked(path);
+  RecordingReader chunked = ok(RecordingReader::open(path));
   Recording chunk;
   std::size_t total = 0;
-  while (const std::size_t n = chunked.next_chunk(chunk, 7777)) {
+  while (const std::size_t n = ok(chunked.next_chunk(chunk, 7777))) {
     ASSERT_EQ(chunk.size(), n);
     for (std::size_t k = 0; k < n; ++k) {
       ASSERT_EQ(chunk.ax[k], whole.ax[total + k]);
@@ -424,7 +427,7 @@ TEST(io_CsvReader, ColumnsAreReservedTightly) {
   TempDir dir;
   const std::string path = dir.file("big.csv");
   test::write_file(path, big_recording(200000, 4, false));
-  const Recording r = read_recording(path);
+  const Recording r = ok(read_recording(path));
   ASSERT_EQ(r.size(), 200000u);
   for (const auto* v : {&r.t, &r.ax, &r.ay, &r.az}) {
     EXPECT_LE(v->capacity(), r.size() * 11 / 10) << v->capacity();
@@ -456,7 +459,7 @@ TEST(io_CsvReader, StdinPipeInPiecesMatchesMemory) {
   ::close(fds[0]);
   Recording got;
   try {
-    got = read_recording("-");
+    got = ok(read_recording("-"));
   } catch (...) {
     ::dup2(saved, STDIN_FILENO);
     writer.join();
@@ -500,15 +503,15 @@ TEST(io_CsvReader, VeryLongLine) {
 }
 
 TEST(io_CsvReader, StreamingReportsLineOfSample) {
-  RecordingReader reader = RecordingReader::from_string("# c\nt,ax\n\n0,1\n# c\n1,2\n", "m");
+  RecordingReader reader = ok(RecordingReader::from_string("# c\nt,ax\n\n0,1\n# c\n1,2\n", "m"));
   EXPECT_EQ(reader.line(), 2);
   Sample s;
-  ASSERT_TRUE(reader.next(s));
+  ASSERT_TRUE(ok(reader.next(s)));
   EXPECT_EQ(reader.line(), 4);
-  ASSERT_TRUE(reader.next(s));
+  ASSERT_TRUE(ok(reader.next(s)));
   EXPECT_EQ(reader.line(), 6);
   EXPECT_EQ(s.ax, 2.0);
-  EXPECT_FALSE(reader.next(s));
+  EXPECT_FALSE(ok(reader.next(s)));
 }
 
 TEST(io_CsvReader, ColumnNames) {
@@ -517,6 +520,47 @@ TEST(io_CsvReader, ColumnNames) {
     EXPECT_EQ(column_from_name(column_name(c)), c);
   }
   EXPECT_FALSE(column_from_name("AX").has_value());
+}
+
+// Every entry point returns its refusal as an Error: the same code and
+// text whichever way the recording is read.
+TEST(io_CsvReader, EveryEntryPointReturnsTheError) {
+  const std::string bad = "t,ax\n0,1\n1,x\n2,3\n";
+  const std::string want = "rec.csv:3: column 'ax': 'x' is not a number";
+  expect_input_error(parse_recording(bad, "rec.csv"), 3, want);
+
+  Expected<RecordingReader> reader = RecordingReader::from_string(bad, "rec.csv");
+  ASSERT_TRUE(reader.ok());
+  Sample s;
+  EXPECT_TRUE(ok(reader->next(s)));
+  expect_input_error(reader->next(s), 3, want);
+  // Sticky: the reading ended there, later calls say so again.
+  expect_input_error(reader->next(s), 3, want);
+  Recording chunk;
+  expect_input_error(reader->next_chunk(chunk, 10), 3, want);
+  expect_input_error(read_recording(*reader), 3, want);
+
+  Expected<RecordingReader> chunked = RecordingReader::from_string(bad, "rec.csv");
+  ASSERT_TRUE(chunked.ok());
+  expect_input_error(chunked->next_chunk(chunk, 10), 3, want);
+
+  // A bad header or bad options fail the opening itself.
+  expect_input_error(RecordingReader::from_string("", "rec.csv"), 1, "rec.csv:1: empty file");
+  ReadOptions o;
+  o.rate = -1.0;
+  expect_input_error(RecordingReader::from_string("ax\n1\n", "rec.csv", o), 0,
+                     "rec.csv: --rate must be a positive number");
+
+  TempDir dir;
+  const std::string missing = dir.file("none.csv");
+  const std::string cannot = missing + ": cannot open: No such file or directory";
+  expect_input_error(RecordingReader::open(missing), 0, cannot, StatusCode::kUnavailable);
+  expect_input_error(read_recording(missing, ReadOptions{}), 0, cannot, StatusCode::kUnavailable);
+  expect_input_error(read_whole_file(missing), 0, cannot, StatusCode::kUnavailable);
+  expect_input_error(InputFile::open(missing), 0, cannot, StatusCode::kUnavailable);
+  expect_input_error(InputFile::open(dir.path().string()), 0,
+                     dir.path().string() + ": cannot read: is a directory",
+                     StatusCode::kUnavailable);
 }
 
 }  // namespace

@@ -17,8 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "accelcal/io/calibration_json.hpp"
 #include "accelcal/io/csv_writer.hpp"
 #include "accelcal/io/errors.hpp"
+#include "accelcal/io/input.hpp"
 #include "accelcal/io/output.hpp"
 #include "accelcal/io/recording.hpp"
 #include "io_test_util.hpp"
@@ -26,6 +28,7 @@
 namespace accelcal::io {
 namespace {
 
+using test::ok;
 using test::slurp;
 using test::TempDir;
 using test::write_file;
@@ -63,7 +66,7 @@ TEST(io_CsvWriter, FormatDoubleIsShortestAndRoundTrips) {
     want.push_back(d);
     text += "0," + format_double(d) + "\n";
   }
-  const Recording r = parse_recording(text, "m");
+  const Recording r = ok(parse_recording(text, "m"));
   ASSERT_EQ(r.ax.size(), want.size());
   for (std::size_t i = 0; i < want.size(); ++i) {
     ASSERT_TRUE(same_bits(r.ax[i], want[i])) << i << " " << format_double(want[i]);
@@ -99,7 +102,7 @@ TEST(io_CsvWriter, FormatFixedRoundsToItsDecimals) {
     want.push_back(v);
     text += "0," + fixed_text(v, 7) + "\n";
   }
-  const Recording r = parse_recording(text, "f");
+  const Recording r = ok(parse_recording(text, "f"));
   ASSERT_EQ(r.ax.size(), want.size());
   for (std::size_t i = 0; i < want.size(); ++i) {
     ASSERT_LE(std::abs(r.ax[i] - want[i]), 0.5e-7 * (1.0 + 1e-9) + 1e-16 * std::abs(want[i]))
@@ -111,11 +114,11 @@ TEST(io_CsvWriter, PerColumnDecimals) {
   TempDir dir;
   const std::string path = dir.file("d.csv");
   {
-    AtomicOutput out(path);
+    AtomicOutput out = ok(AtomicOutput::open(path));
     CsvWriter w(out, {"t", "gx", "alpha_deg"});
     w.set_decimals({-1, 4, 2});
-    w.row({0.001, 0.123456, 59.999});
-    out.commit();
+    ok(w.row({0.001, 0.123456, 59.999}));
+    ok(out.commit());
   }
   EXPECT_EQ(slurp(path), "t,gx,alpha_deg\n0.001,0.1235,60.00\n");
 }
@@ -124,12 +127,12 @@ TEST(io_CsvWriter, ExactTextWithComments) {
   TempDir dir;
   const std::string path = dir.file("out.csv");
   {
-    AtomicOutput out(path);
+    AtomicOutput out = ok(AtomicOutput::open(path));
     CsvWriter w(out, {"t", "gx", "alpha_deg"}, {"accelcal apply", "two\nlines"});
-    w.row({0.0, 0.5, 60.0});
-    w.row(std::vector<double>{0.001, -1.0, 180.0});
+    ok(w.row({0.0, 0.5, 60.0}));
+    ok(w.row(std::vector<double>{0.001, -1.0, 180.0}));
     EXPECT_EQ(w.rows_written(), 2u);
-    out.commit();
+    ok(out.commit());
   }
   EXPECT_EQ(slurp(path),
             "# accelcal apply\n# two\n# lines\nt,gx,alpha_deg\n0,0.5,60\n0.001,-1,180\n");
@@ -141,23 +144,23 @@ TEST(io_CsvWriter, ColumnVectors) {
   const std::string path = dir.file("c.csv");
   const std::vector<double> t = {0, 1}, x = {2.5, 3.5};
   {
-    AtomicOutput out(path);
+    AtomicOutput out = ok(AtomicOutput::open(path));
     CsvWriter w(out, {"t", "gx"});
-    w.columns({&t, &x});
-    out.commit();
+    ok(w.columns({&t, &x}));
+    ok(out.commit());
   }
   EXPECT_EQ(slurp(path), "t,gx\n0,2.5\n1,3.5\n");
 }
 
 TEST(io_CsvWriter, RefusesMisuse) {
   TempDir dir;
-  AtomicOutput out(dir.file("x.csv"));
+  AtomicOutput out = ok(AtomicOutput::open(dir.file("x.csv")));
   EXPECT_THROW(CsvWriter(out, {}), std::invalid_argument);
   EXPECT_THROW(CsvWriter(out, {"a,b"}), std::invalid_argument);
   EXPECT_THROW(CsvWriter(out, {"#a"}), std::invalid_argument);
   EXPECT_THROW(CsvWriter(out, {""}), std::invalid_argument);
   CsvWriter w(out, {"t", "gx"});
-  EXPECT_THROW(w.row({1.0}), std::invalid_argument);
+  EXPECT_THROW((void)w.row({1.0}), std::invalid_argument);
 }
 
 TEST(io_CsvWriter, RecordingRoundTripIsBitExact) {
@@ -185,8 +188,8 @@ TEST(io_CsvWriter, RecordingRoundTripIsBitExact) {
     s.ref_z = random_double(rng);
     rec.push_back(s);
   }
-  write_recording(path, rec, {"seed 7"});
-  const Recording back = read_recording(path);
+  ok(write_recording(path, rec, {"seed 7"}));
+  const Recording back = ok(read_recording(path));
   EXPECT_EQ(back.layout.header,
             (std::vector<std::string>{"t", "ax", "ay", "az", "temp_c", "pose", "angle_deg",
                                       "phi_deg", "ref_x", "ref_y", "ref_z"}));
@@ -207,31 +210,31 @@ TEST(io_CsvWriter, StreamingWriterOneAndTwoAxes) {
   TempDir dir;
   const std::string p1 = dir.file("one.csv");
   {
-    AtomicOutput out(p1);
+    AtomicOutput out = ok(AtomicOutput::open(p1));
     RecordingWriter w(out, RecordingLayout::make(1, {Column::kAngleDeg}));
     Sample s;
     s.t = 0;
     s.ax = 1.00607;
     s.angle_deg = 0;
-    w.write(s);
+    ok(w.write(s));
     EXPECT_EQ(w.rows_written(), 1u);
-    out.commit();
+    ok(out.commit());
   }
   EXPECT_EQ(slurp(p1), "t,ax,angle_deg\n0,1.00607,0\n");
   const std::string p2 = dir.file("two.csv");
   {
-    AtomicOutput out(p2);
+    AtomicOutput out = ok(AtomicOutput::open(p2));
     RecordingWriter w(out, RecordingLayout::make(2, {Column::kPose}));
     Sample s;
     s.t = 1;
     s.ax = -0.5;
     s.az = 0.25;
     s.pose = 3;
-    w.write(s);
-    out.commit();
+    ok(w.write(s));
+    ok(out.commit());
   }
   EXPECT_EQ(slurp(p2), "t,ax,az,pose\n1,-0.5,0.25,3\n");
-  EXPECT_EQ(read_recording(p2).axes(), 2);
+  EXPECT_EQ(ok(read_recording(p2)).axes(), 2);
 }
 
 // --- AtomicOutput ----------------------------------------------------------
@@ -239,13 +242,13 @@ TEST(io_CsvWriter, StreamingWriterOneAndTwoAxes) {
 TEST(io_AtomicOutput, CommitCreatesTheFileAndNoTemporary) {
   TempDir dir;
   const std::string path = dir.file("a.txt");
-  AtomicOutput out(path);
+  AtomicOutput out = ok(AtomicOutput::open(path));
   EXPECT_NE(out.working_path(), path);
   EXPECT_EQ(out.working_path().rfind(dir.file(".a.txt.tmp."), 0), 0u);
-  out.write("hello ");
+  ok(out.write("hello "));
   out.stream() << "world " << 42 << "\n";
   EXPECT_FALSE(std::filesystem::exists(path));  // nothing visible before commit
-  out.commit();
+  ok(out.commit());
   EXPECT_TRUE(out.committed());
   EXPECT_EQ(slurp(path), "hello world 42\n");
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"a.txt"});
@@ -261,7 +264,7 @@ TEST(io_AtomicOutput, RelativePathInCurrentFolder) {
   TempDir dir;
   const auto old = std::filesystem::current_path();
   std::filesystem::current_path(dir.path());
-  write_file_atomically("rel.txt", "x");
+  ok(write_file_atomically("rel.txt", "x"));
   std::filesystem::current_path(old);
   EXPECT_EQ(slurp(dir.file("rel.txt")), "x");
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"rel.txt"});
@@ -270,8 +273,8 @@ TEST(io_AtomicOutput, RelativePathInCurrentFolder) {
 TEST(io_AtomicOutput, NotCommittedCreatesNothing) {
   TempDir dir;
   {
-    AtomicOutput out(dir.file("never.csv"));
-    out.write(std::string(3 << 20, 'x'));  // past the buffer: bytes reach the temporary
+    AtomicOutput out = ok(AtomicOutput::open(dir.file("never.csv")));
+    ok(out.write(std::string(3 << 20, 'x')));  // past the buffer: bytes reach the temporary
   }
   EXPECT_TRUE(dir.entries().empty());
 }
@@ -283,100 +286,162 @@ TEST(io_AtomicOutput, FailureLeavesExistingFileByteIdentical) {
   write_file(path, before);
   ASSERT_EQ(::chmod(path.c_str(), 0640), 0);
   try {
-    AtomicOutput out(path);
+    AtomicOutput out = ok(AtomicOutput::open(path));
     CsvWriter w(out, {"t", "ax"});
-    for (int i = 0; i < 200000; ++i) w.row({1.0 * i, 2.0});
+    for (int i = 0; i < 200000; ++i) ok(w.row({1.0 * i, 2.0}));
     throw std::runtime_error("the command failed half-way");
   } catch (const std::runtime_error&) {
   }
   EXPECT_EQ(slurp(path), before);
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"cal.json"});
   // And a successful rewrite keeps the file's permissions.
-  write_file_atomically(path, "new\n");
+  ok(write_file_atomically(path, "new\n"));
   struct stat st {};
   ASSERT_EQ(::stat(path.c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0640u);
   EXPECT_EQ(slurp(path), "new\n");
 }
 
-TEST(io_AtomicOutput, MissingFolderIsAnOutputError) {
+TEST(io_AtomicOutput, MissingFolderIsUnavailable) {
   TempDir dir;
   const std::string path = dir.file("no/such/folder/out.csv");
-  try {
-    AtomicOutput out(path);
-    FAIL() << "no OutputError";
-  } catch (const OutputError& e) {
-    EXPECT_EQ(e.file(), path);
-    EXPECT_NE(std::string(e.what()).find(path + ": cannot create a temporary file in"),
-              std::string::npos)
-        << e.what();
-    EXPECT_NE(std::string(e.what()).find("No such file or directory"), std::string::npos);
-    EXPECT_EQ(e.error_number(), ENOENT);
-  }
+  const Expected<AtomicOutput> out = AtomicOutput::open(path);
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.error().code(), StatusCode::kUnavailable);
+  const std::string& msg = out.error().message();
+  EXPECT_EQ(msg.rfind(path + ": cannot create a temporary file in", 0), 0u) << msg;
+  EXPECT_NE(msg.find("No such file or directory"), std::string::npos) << msg;  // ENOENT
+  EXPECT_EQ(msg, path + ": cannot create a temporary file in " + dir.file("no/such/folder") +
+                     ": No such file or directory");
   EXPECT_TRUE(dir.entries().empty());
 }
 
-TEST(io_AtomicOutput, OutputErrorIsNotAnInputError) {
+TEST(io_AtomicOutput, EmptyNameIsAnInvalidArgument) {
+  const Expected<AtomicOutput> out = AtomicOutput::open("");
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.error().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(out.error().message(), "\"\": cannot create an output with an empty name");
+}
+
+TEST(io_AtomicOutput, PartialThatCannotBeCreatedIsLeftAlone) {
   TempDir dir;
-  bool caught_output = false;
-  try {
-    AtomicOutput out(dir.file("x/y"));
-  } catch (const InputError&) {
-    FAIL() << "an output failure must not look like bad input";
-  } catch (const OutputError&) {
-    caught_output = true;
-  }
-  EXPECT_TRUE(caught_output);
+  const std::string path = dir.file("cap.csv");
+  std::filesystem::create_directory(path + ".partial");  // in the way, not ours
+  const Expected<AtomicOutput> out = AtomicOutput::open(path, AtomicOutput::Mode::kPartial);
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.error().code(), StatusCode::kUnavailable);
+  EXPECT_EQ(out.error().message(), path + ": cannot create " + path + ".partial: Is a directory");
+  EXPECT_TRUE(std::filesystem::is_directory(path + ".partial"));
 }
 
 TEST(io_AtomicOutput, DirectoryTargetIsRefused) {
   TempDir dir;
   std::filesystem::create_directory(dir.file("sub"));
-  EXPECT_THROW(AtomicOutput out(dir.file("sub")), OutputError);
+  const Expected<AtomicOutput> out = AtomicOutput::open(dir.file("sub"));
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.error().code(), StatusCode::kUnavailable);
+  EXPECT_EQ(out.error().message(), dir.file("sub") + ": cannot write: it is a directory");
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"sub"});
 }
 
 // A target that cannot be written (here a folder in its place, which fails
-// for root too): OutputError, the folder and its content untouched, and no
+// for root too): an Error, the folder and its content untouched, and no
 // temporary left beside it.
 TEST(io_AtomicOutput, UnwritableTargetIsLeftAlone) {
   TempDir dir;
   const std::string target = dir.file("out.csv");
   std::filesystem::create_directory(target);
   write_file(target + "/inside", "old");
-  EXPECT_THROW(write_file_atomically(target, "new"), OutputError);
+  const Expected<void> done = write_file_atomically(target, "new");
+  ASSERT_FALSE(done.ok());
+  EXPECT_EQ(done.error().code(), StatusCode::kUnavailable);
+  EXPECT_EQ(done.error().message(), target + ": cannot write: it is a directory");
   EXPECT_TRUE(std::filesystem::is_directory(target));
   EXPECT_EQ(slurp(target + "/inside"), "old");
   EXPECT_EQ(dir.entries().size(), 1u) << "a temporary was left behind";
 }
 
-// A full disk, for real: a file size limit makes write(2) fail with EFBIG
-// exactly as ENOSPC would, on an ordinary folder.
+// A file size limit makes write(2) fail with EFBIG exactly as ENOSPC would,
+// on an ordinary folder: the limit is lifted again when this goes.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) : old_handler_(std::signal(SIGXFSZ, SIG_IGN)) {
+    ::getrlimit(RLIMIT_FSIZE, &old_);
+    struct rlimit small = old_;
+    small.rlim_cur = bytes;
+    ok_ = ::setrlimit(RLIMIT_FSIZE, &small) == 0;
+  }
+  ~FileSizeLimit() {
+    ::setrlimit(RLIMIT_FSIZE, &old_);
+    std::signal(SIGXFSZ, old_handler_);
+  }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+  bool ok() const { return ok_; }
+
+ private:
+  struct rlimit old_ {};
+  void (*old_handler_)(int);
+  bool ok_ = false;
+};
+
+// A full disk, for real: the first failed write is the Error of every later
+// row and of commit(), which renames nothing.
 TEST(io_AtomicOutput, DiskFullLeavesExistingFileAndNoTemporary) {
   TempDir dir;
   const std::string path = dir.file("rec.csv");
   const std::string before = "t,ax\n0,1\n";
   write_file(path, before);
-  struct rlimit old_limit {};
-  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old_limit), 0);
-  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
-  struct rlimit small = old_limit;
-  small.rlim_cur = 64 * 1024;
-  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
-  std::string message;
-  try {
-    AtomicOutput out(path);
+  std::string message, at_commit;
+  StatusCode code = StatusCode::kOk;
+  {
+    FileSizeLimit limit(64 * 1024);
+    ASSERT_TRUE(limit.ok());
+    AtomicOutput out = ok(AtomicOutput::open(path));
     CsvWriter w(out, {"t", "ax"});
-    for (int i = 0; i < 1000000; ++i) w.row({1.0 * i, 0.123456789});
-    out.commit();
-  } catch (const OutputError& e) {
-    message = e.what();
+    for (int i = 0; i < 1000000 && message.empty(); ++i) {
+      if (Expected<void> r = w.row({1.0 * i, 0.123456789}); !r.ok()) {
+        message = r.error().message();
+        code = r.error().code();
+      }
+    }
+    EXPECT_FALSE(w.row({0.0, 0.0}).ok());  // sticky
+    const Expected<void> c = out.commit();
+    ASSERT_FALSE(c.ok());
+    at_commit = c.error().message();
   }
-  ::setrlimit(RLIMIT_FSIZE, &old_limit);
-  std::signal(SIGXFSZ, old_handler);
-  EXPECT_NE(message.find(path + ": cannot write: File too large"), std::string::npos) << message;
+  EXPECT_EQ(message, path + ": cannot write: File too large");
+  EXPECT_EQ(code, StatusCode::kResourceExhausted);
+  EXPECT_EQ(at_commit, message);
   EXPECT_EQ(slurp(path), before);
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"rec.csv"});
+}
+
+// stream() never throws: a failed write sets its badbit, and commit()
+// returns the Error without creating the output or touching an old one.
+TEST(io_AtomicOutput, StreamErrorIsStickyAndReturnedByCommit) {
+  TempDir dir;
+  const std::string path = dir.file("page.html");
+  write_file(path, "old\n");
+  const std::string fresh = dir.file("fresh.html");
+  FileSizeLimit limit(64 * 1024);
+  ASSERT_TRUE(limit.ok());
+  for (const std::string& target : {path, fresh}) {
+    AtomicOutput out = ok(AtomicOutput::open(target));
+    std::ostream& os = out.stream();
+    EXPECT_NO_THROW(os << std::string(3 << 20, 'x'));  // a write(2) inside operator<<
+    EXPECT_TRUE(os.bad());
+    EXPECT_TRUE(out.failed());
+    EXPECT_NO_THROW(os << "more");
+    EXPECT_FALSE(out.state().ok());
+    const Expected<void> c = out.commit();
+    ASSERT_FALSE(c.ok());
+    EXPECT_EQ(c.error().code(), StatusCode::kResourceExhausted);
+    EXPECT_EQ(c.error().message(), target + ": cannot write: File too large");
+    EXPECT_FALSE(out.committed());
+  }
+  EXPECT_EQ(slurp(path), "old\n");
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"page.html"});
 }
 
 // stdout on /dev/full: the error shows up at the latest in commit().
@@ -386,28 +451,29 @@ TEST(io_AtomicOutput, StdoutToDevFull) {
   const int saved = ::dup(STDOUT_FILENO);
   ::dup2(full, STDOUT_FILENO);
   ::close(full);
-  std::string small_msg, stream_msg;
-  try {
-    AtomicOutput out("-");
-    out.write("t,ax\n0,1\n");
-    out.commit();
-  } catch (const OutputError& e) {
-    small_msg = e.what();
+  Expected<void> small = Expected<void>();
+  Expected<void> streamed = Expected<void>();
+  {
+    AtomicOutput out = ok(AtomicOutput::open("-"));
+    small = out.write("t,ax\n0,1\n");
+    if (small.ok()) small = out.commit();
   }
-  try {
-    AtomicOutput out("-");
+  {
+    AtomicOutput out = ok(AtomicOutput::open("-"));
     out.stream() << std::string(3 << 20, 'x');  // forces a write(2) inside operator<<
-  } catch (const OutputError& e) {
-    stream_msg = e.what();
+    streamed = out.commit();
   }
   ::dup2(saved, STDOUT_FILENO);
   ::close(saved);
-  EXPECT_EQ(small_msg, "<stdout>: cannot write: No space left on device");
-  EXPECT_EQ(stream_msg, "<stdout>: cannot write: No space left on device");
+  ASSERT_FALSE(small.ok());
+  ASSERT_FALSE(streamed.ok());
+  EXPECT_EQ(small.error().message(), "<stdout>: cannot write: No space left on device");
+  EXPECT_EQ(streamed.error().message(), "<stdout>: cannot write: No space left on device");
+  EXPECT_EQ(small.error().code(), StatusCode::kResourceExhausted);
 }
 
 TEST(io_AtomicOutput, DeviceTargetIsWrittenNotReplaced) {
-  write_file_atomically("/dev/null", "discarded\n");
+  ok(write_file_atomically("/dev/null", "discarded\n"));
   struct stat st {};
   ASSERT_EQ(::stat("/dev/null", &st), 0);
   EXPECT_TRUE(S_ISCHR(st.st_mode));
@@ -417,42 +483,131 @@ TEST(io_AtomicOutput, PartialModeKeepsAValidPrefix) {
   TempDir dir;
   const std::string path = dir.file("cap.csv");
   {
-    AtomicOutput out(path, AtomicOutput::Mode::kPartial);
+    AtomicOutput out = ok(AtomicOutput::open(path, AtomicOutput::Mode::kPartial));
     EXPECT_EQ(out.working_path(), path + ".partial");
     RecordingWriter w(out, RecordingLayout::make(3));
     Sample s;
     s.t = 0;
     s.ax = s.ay = 0;
     s.az = 1;
-    w.write(s);
-    out.flush();
+    ok(w.write(s));
+    ok(out.flush());
     EXPECT_EQ(slurp(path + ".partial"), "t,ax,ay,az\n0,0,0,1\n");
     out.keep_partial(true);  // a sample arrived: keep it if we stop now
   }
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"cap.csv.partial"});
-  EXPECT_EQ(read_recording(path + ".partial").size(), 1u);
+  EXPECT_EQ(ok(read_recording(path + ".partial")).size(), 1u);
   std::filesystem::remove(path + ".partial");
   {
-    AtomicOutput out(path, AtomicOutput::Mode::kPartial);
-    out.write("t,ax,ay,az\n");  // failed before the first sample
+    AtomicOutput out = ok(AtomicOutput::open(path, AtomicOutput::Mode::kPartial));
+    ok(out.write("t,ax,ay,az\n"));  // failed before the first sample
   }
   EXPECT_TRUE(dir.entries().empty());
   {
-    AtomicOutput out(path, AtomicOutput::Mode::kPartial);
-    out.write("t,ax\n0,1\n");
+    AtomicOutput out = ok(AtomicOutput::open(path, AtomicOutput::Mode::kPartial));
+    ok(out.write("t,ax\n0,1\n"));
     out.keep_partial(true);
-    out.commit();
+    ok(out.commit());
   }
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"cap.csv"});
 }
 
 TEST(io_AtomicOutput, WriteAfterCommitIsAnError) {
   TempDir dir;
-  AtomicOutput out(dir.file("x"));
-  out.commit();
-  EXPECT_THROW(out.write("late"), OutputError);
-  out.commit();  // a second commit does nothing
+  AtomicOutput out = ok(AtomicOutput::open(dir.file("x")));
+  ok(out.commit());
+  const Expected<void> late = out.write("late");
+  ASSERT_FALSE(late.ok());
+  EXPECT_EQ(late.error().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(late.error().message(), dir.file("x") + ": cannot write: the output is already closed");
+  ok(out.commit());  // a second commit does nothing
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"x"});
+}
+
+// open() returns the output by value: a moved one keeps its temporary and
+// stream, and the one moved from removes nothing.
+TEST(io_AtomicOutput, MovedOutputKeepsItsTemporary) {
+  TempDir dir;
+  const std::string path = dir.file("m.txt");
+  Expected<AtomicOutput> opened = AtomicOutput::open(path);
+  ASSERT_TRUE(opened.ok());
+  opened->stream() << "a";
+  AtomicOutput out(std::move(opened).value());
+  out.stream() << "b";
+  ok(out.write("c"));
+  ok(out.commit());
+  EXPECT_EQ(slurp(path), "abc");
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"m.txt"});
+}
+
+// Partial mode after a failed write: what the last flush wrote is kept.
+TEST(io_AtomicOutput, PartialKeepsTheLastFlushAfterAFailedWrite) {
+  TempDir dir;
+  const std::string path = dir.file("cap.csv");
+  {
+    FileSizeLimit limit(4096);
+    ASSERT_TRUE(limit.ok());
+    AtomicOutput out = ok(AtomicOutput::open(path, AtomicOutput::Mode::kPartial));
+    ok(out.write("t,ax\n0,1\n"));
+    ok(out.flush());
+    const Expected<void> big = out.write(std::string(3 << 20, 'x'));
+    ASSERT_FALSE(big.ok());
+    EXPECT_EQ(big.error().code(), StatusCode::kResourceExhausted);
+    EXPECT_FALSE(out.flush().ok());  // sticky: nothing more goes
+    out.keep_partial(true);
+  }
+  EXPECT_EQ(slurp(path + ".partial"), "t,ax\n0,1\n");
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"cap.csv.partial"});
+}
+
+TEST(io_Expected, WriteRecordingAndCalibrationReturnErrors) {
+  TempDir dir;
+  const std::string missing = dir.file("no/r.csv");
+  Recording rec;
+  rec.layout = RecordingLayout::make(1);
+  const Expected<void> w = write_recording(missing, rec);
+  ASSERT_FALSE(w.ok());
+  EXPECT_EQ(w.error().code(), StatusCode::kUnavailable);
+  EXPECT_EQ(w.error().message().rfind(missing + ": cannot create a temporary file in", 0), 0u);
+  CalibrationFile cal;
+  cal.method = "test";
+  const Expected<void> c = write_calibration(missing, cal);
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.error().code(), StatusCode::kUnavailable);
+  EXPECT_EQ(c.error().message().rfind(missing + ": cannot create a temporary file in", 0), 0u);
+  const Expected<void> f = write_file_atomically(missing, "x");
+  ASSERT_FALSE(f.ok());
+  EXPECT_EQ(f.error().message(), c.error().message());
+  const Expected<std::string> r = read_whole_file(missing);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code(), StatusCode::kUnavailable);
+  EXPECT_EQ(r.error().message(), missing + ": cannot open: No such file or directory");
+  EXPECT_TRUE(dir.entries().empty());
+}
+
+TEST(io_Expected, WriteRecordingToAnOutputReturnsTheWriteError) {
+  TempDir dir;
+  const std::string path = dir.file("r.csv");
+  Recording rec;
+  rec.layout = RecordingLayout::make(3);
+  Sample s;
+  s.ax = 0.1;
+  s.ay = 0.2;
+  s.az = 0.9;
+  for (int i = 0; i < 100000; ++i) {
+    s.t = 1.0 * i;
+    rec.push_back(s);
+  }
+  FileSizeLimit limit(64 * 1024);
+  ASSERT_TRUE(limit.ok());
+  AtomicOutput out = ok(AtomicOutput::open(path));
+  const Expected<void> w = write_recording(out, rec);
+  ASSERT_FALSE(w.ok());
+  EXPECT_EQ(w.error().code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(w.error().message(), path + ": cannot write: File too large");
+  EXPECT_EQ(out.state().error().message(), w.error().message());
+  EXPECT_FALSE(out.commit().ok());
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 }  // namespace

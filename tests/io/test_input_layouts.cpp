@@ -18,9 +18,10 @@ namespace accelcal::io {
 namespace {
 
 using test::expect_input_error;
+using test::ok;
 
 Recording parse(const std::string& text, const ReadOptions& o = {}) {
-  return parse_recording(text, "rec.csv", o);
+  return ok(parse_recording(text, "rec.csv", o));
 }
 
 ReadOptions rate(double hz) {
@@ -44,7 +45,7 @@ ReadOptions columns(std::vector<std::string> names) {
 
 void expect_refused(const std::string& text, const ReadOptions& o, long long line,
                     const std::string& needle) {
-  const std::string msg = expect_input_error([&] { (void)parse(text, o); }, line, needle);
+  const std::string msg = expect_input_error(parse_recording(text, "rec.csv", o), line, needle);
   if (line > 0 && !msg.empty()) {
     EXPECT_EQ(msg.rfind("rec.csv:" + std::to_string(line) + ": ", 0), 0u) << msg;
   }
@@ -310,10 +311,10 @@ TEST(io_InputLayouts, RowsAreSortedByTheTimeColumn) {
 
 TEST(io_InputLayouts, StreamingKeepsTheFileOrder) {
   RecordingReader reader =
-      RecordingReader::from_string(kGrouped, "rec.csv", time_column("samples", 2.0));
+      ok(RecordingReader::from_string(kGrouped, "rec.csv", time_column("samples", 2.0)));
   std::vector<double> ax;
   Sample s;
-  while (reader.next(s)) ax.push_back(s.ax);
+  while (ok(reader.next(s))) ax.push_back(s.ax);
   EXPECT_EQ(ax, (std::vector<double>{30, 40, 10, 20, 31}));
   ASSERT_TRUE(reader.time_reversal().has_value());
   EXPECT_EQ(reader.time_reversal()->line, 4);
@@ -341,7 +342,7 @@ TEST(io_InputLayouts, RealMpu6050WithMetadataAndGyroscope) {
   for (const bool skip : {false, true}) {
     ReadOptions o = rate(100);
     if (skip) o.skip_lines = 4;
-    const Recording r = read_recording(path, o);
+    const Recording r = ok(read_recording(path, o));
     ASSERT_EQ(r.axes(), 3);
     EXPECT_EQ(r.size(), 10245u);  // 10250 lines: 4 of metadata, the header
     EXPECT_EQ(r.t[0], 0.0);
@@ -359,14 +360,14 @@ TEST(io_InputLayouts, RealImucalAnnotatedSessionGroupedByPart) {
   const std::string path = (real_dir() / "imucal_annotated_session.csv").string();
   const ReadOptions o = time_column("samples", 204.8);
   // In the file's order: the first row is x_a's sample 1028.
-  RecordingReader reader(path, o);
+  RecordingReader reader = ok(RecordingReader::open(path, o));
   Sample first;
-  ASSERT_TRUE(reader.next(first));
+  ASSERT_TRUE(ok(reader.next(first)));
   EXPECT_EQ(first.t, 1028 / 204.8);
   EXPECT_EQ(first.ax, -2052.0);
   EXPECT_EQ(first.ay, -28.0);
   EXPECT_EQ(first.az, -73.0);
-  const Recording r = read_recording(path, o);
+  const Recording r = ok(read_recording(path, o));
   EXPECT_EQ(r.size(), 9414u);
   for (std::size_t i = 1; i < r.size(); ++i) ASSERT_LE(r.t[i - 1], r.t[i]) << i;
   EXPECT_EQ(r.t.front(), 0.0);
@@ -378,7 +379,7 @@ TEST(io_InputLayouts, RealImucalAnnotatedSessionGroupedByPart) {
 TEST(io_InputLayouts, RealImucalFerrarisSession) {
   ACCELCAL_NEED_REAL_DATA();
   const std::string path = (real_dir() / "imucal_ferraris_session.csv").string();
-  const Recording r = read_recording(path, time_column("n_samples", 102.4));
+  const Recording r = ok(read_recording(path, time_column("n_samples", 102.4)));
   ASSERT_EQ(r.axes(), 3);
   EXPECT_EQ(r.size(), 10376u);
   EXPECT_EQ(r.t[0], 0.0);

@@ -59,7 +59,8 @@ int write_blob(const io::CalibrationFile& cal, const std::string& path) {
   if (!n.ok())
     throw ToolError(kExitBadInput, "cannot encode the calibration as a blob: " +
                                        std::string(n.status().message()));
-  io::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(buf), *n));
+  checked_output(
+      io::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(buf), *n)));
   std::cerr << "apply: wrote a " << *n << "-byte " << cal.axes << "-axis blob to "
             << io::output_display_name(path) << "\n";
   return kExitOk;
@@ -83,7 +84,7 @@ std::string unusable(const io::CalibrationFile& cal) {
 // Blob -> JSON: the blob holds parameters only, so the uncertainties are
 // unknown (written as 0) and the method says where the file came from.
 int read_blob(const std::string& blob_path, const std::string& out) {
-  const std::string bytes = io::read_whole_file(blob_path);
+  const std::string bytes = checked_input(io::read_whole_file(blob_path));
   const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());
   const Result<BlobInfo> info = inspect_blob(data, bytes.size());
   const std::string name = io::input_display_name(blob_path);
@@ -128,7 +129,7 @@ int read_blob(const std::string& blob_path, const std::string& out) {
   if (const std::string problem = unusable(cal); !problem.empty()) {
     throw ToolError(kExitBadInput, name + ": the blob holds no usable calibration: " + problem);
   }
-  io::write_calibration(out, cal);
+  checked_output(io::write_calibration(out, cal));
   return kExitOk;
 }
 
@@ -198,14 +199,14 @@ class RowCorrector {
       if (!a.ok()) not_a_reading(reader, a.status().message());
       if (!std::isfinite(a->g)) not_a_reading(reader, "the corrected reading overflows");
       counts.clamped += a->clamped ? 1 : 0;
-      writer.row({s.t, a->g, a->alpha / kDeg});
+      checked_output(writer.row({s.t, a->g, a->alpha / kDeg}));
     } else if (axes_ == 2) {
       const Result<Axis2Angle<double>> a = inv2_->invert(s.ax, s.az);
       if (!a.ok()) not_a_reading(reader, a.status().message());
       if (!std::isfinite(a->gx) || !std::isfinite(a->gz)) {
         not_a_reading(reader, "the corrected reading overflows");
       }
-      writer.row({s.t, a->gx, a->gz, a->phi / kDeg});
+      checked_output(writer.row({s.t, a->gx, a->gz, a->phi / kDeg}));
     } else {
       write_3axis(reader, writer, s, counts);
     }
@@ -232,7 +233,7 @@ class RowCorrector {
                            rp.ok() ? rp->pitch / kDeg : 0.0,
                            sph.ok() ? sph->theta / kDeg : 0.0,
                            sph.ok() ? sph->phi / kDeg : 0.0};
-    writer.row(row, 8);
+    checked_output(writer.row(row, 8));
   }
 
   int axes_;
@@ -272,7 +273,7 @@ int apply_recording(const io::CalibrationFile& cal, const ApplyOptions& o) {
     throw ToolError(kExitBadInput, o.cal + ": " + problem);
   const RowCorrector corrector(cal, axes);
   const std::vector<std::string> columns = apply_columns(axes);
-  io::AtomicOutput out(o.out);
+  io::AtomicOutput out = checked_output(io::AtomicOutput::open(o.out));
   io::CsvWriter writer(out, columns, {"accelcal apply --cal " + o.cal});
   writer.set_decimals(apply_decimals(columns));
   ApplyCounts counts;
@@ -280,7 +281,7 @@ int apply_recording(const io::CalibrationFile& cal, const ApplyOptions& o) {
   io::Sample s;
   Progress bar("apply");
   std::uint64_t rows = 0;
-  while (reader.next(s)) {
+  while (checked_input(reader.next(s))) {
     if ((++rows & 0xffff) == 0) bar.update(reader.bytes_consumed(), reader.size_hint());
     if (full_scale && (full_scale->saturated(s.ax) || (axes == 3 && full_scale->saturated(s.ay)) ||
                        (axes >= 2 && full_scale->saturated(s.az)))) {
@@ -289,7 +290,7 @@ int apply_recording(const io::CalibrationFile& cal, const ApplyOptions& o) {
     corrector.remove_drift(s, counts);
     corrector.write(reader, writer, s, counts);
   }
-  out.commit();
+  checked_output(out.commit());
   bar.finish();
   // Those the reader met among the rows (a full-scale comment after the header).
   for (std::size_t i = header_warnings; i < reader.warnings().size(); ++i)
@@ -306,7 +307,7 @@ int run_apply(const ApplyOptions& o) {
     return read_blob(o.blob, o.out);
   }
   if (o.cal.empty()) throw ToolError(kExitBadInput, "--cal CAL.json is required");
-  const io::CalibrationFile cal = io::read_calibration(o.cal);
+  const io::CalibrationFile cal = checked_input(io::read_calibration(o.cal));
   if (!o.blob.empty()) {
     if (!o.input.empty() || !o.out.empty())
       throw ToolError(kExitBadInput, "--cal with --blob writes the blob only; drop --input/--out");

@@ -369,7 +369,7 @@ void set_faces(std::vector<PoseEstimate>& poses) {
 // The per-sample residuals of the used poses: one row per sample.
 void write_residuals(const std::string& path, const io::Recording& rec,
                      const std::vector<PoseEstimate>& poses, const Outcome& out) {
-  io::AtomicOutput file(path);
+  io::AtomicOutput file = checked_output(io::AtomicOutput::open(path));
   std::vector<std::string> cols = {"t", "pose"};
   cols.insert(cols.end(), out.residual_columns.begin(), out.residual_columns.end());
   io::CsvWriter w(file, cols,
@@ -389,10 +389,10 @@ void write_residuals(const std::string& path, const io::Recording& rec,
       const double temp = rec.has(io::Column::kTempC) ? rec.temp_c[k] : std::nan("");
       row = {rec.t[k], static_cast<double>(p.label)};
       for (double v : out.residual(i, r, temp)) row.push_back(v);
-      w.row(row);
+      checked_output(w.row(row));
     }
   }
-  file.commit();
+  checked_output(file.commit());
 }
 
 // The method the recording and the options call for, or why none fits.
@@ -487,7 +487,7 @@ void fill_calibration(const io::Recording& rec, const std::vector<PoseEstimate>&
 
 // --truth: each row's truth; the largest |error|/σ.
 double compare_with_truth(const CalibrateOptions& o, bool ellipse, Outcome& out) {
-  const io::CalibrationFile truth = io::read_calibration(o.truth);
+  const io::CalibrationFile truth = checked_input(io::read_calibration(o.truth));
   if (truth.axes != out.cal.axes)
     throw ToolError(kExitBadInput, fmt::format("{}: truth has {} axes, the recording {}", o.truth,
                                                truth.axes, out.cal.axes));
@@ -529,7 +529,7 @@ int run_calibrate(const CalibrateOptions& o) {
     summary.have_truth = true;
   }
 
-  io::write_calibration(o.out, out.cal);
+  checked_output(io::write_calibration(o.out, out.cal));
   if (!o.residuals.empty()) write_residuals(o.residuals, rec, poses, out);
   if (o.json)
     std::cout << summary_json(summary).dump(2) << "\n";

@@ -67,7 +67,7 @@ int run_capture(const CaptureOptions& o) {
   if (!o.truth.empty()) {
     io::CalibrationFile truth = truth_from_sensor(sim->hand().sensor());
     truth.extra["simulated"] = {{"device", o.dev.device}, {"seed", o.dev.seed}};
-    io::write_calibration(o.truth, truth);
+    checked_output(io::write_calibration(o.truth, truth));
   }
 
   const io::RecordingLayout layout = sampler.has_thermometer()
@@ -106,16 +106,14 @@ int run_capture(const CaptureOptions& o) {
     } catch (const DeviceFault& e) {
       stop(kExitDevice, e.what());
     }
-    try {
-      rec.write(r);
-    } catch (const io::OutputError& e) {
-      stop(kExitDevice, e.what());  // a full disk: what reached it stays
+    if (Expected<void> w = rec.write(r); !w.ok()) {
+      stop(kExitDevice, w.error().message());  // a full disk: what reached it stays
     }
     ++n;
     if ((n & 0xff) == 0) bar.update(n, total);
   }
   bar.finish();
-  rec.commit();
+  checked_output(rec.commit());
   std::cerr << "capture: " << n << " samples (" << n * period_s << " s at " << rate << " Hz) from "
             << device->describe() << " -> " << io::output_display_name(o.out) << "\n";
   return kExitOk;

@@ -130,7 +130,7 @@ int run_fit(const FitOptions& o) {
                         " holds still at " +
                         fmt::format("{:.6g} +- {:.2g} (robust mean)", a.offset, a.offset_sigma));
   }
-  io::write_file_atomically(o.out, fit_json(fit, axes, pick).dump(2) + "\n");
+  checked_output(io::write_file_atomically(o.out, fit_json(fit, axes, pick).dump(2) + "\n"));
   std::cerr << "fit-transient: " << axes[pick].first << ": amplitude " << a.amplitude << " +- "
             << a.amplitude_sigma << ", damping " << fit.damping << " +- " << fit.damping_sigma
             << " 1/s, omega " << fit.omega << " +- " << fit.omega_sigma << " rad/s, offset "

@@ -217,10 +217,8 @@ std::optional<int> GuideRun::step() {
     return stop(kExitDevice, e.what());
   }
   if (record_) {
-    try {
-      record_->write(r);
-    } catch (const io::OutputError& e) {
-      return stop(kExitDevice, e.what());  // a full disk: what reached it stays
+    if (Expected<void> w = record_->write(r); !w.ok()) {
+      return stop(kExitDevice, w.error().message());  // a full disk: what reached it stays
     }
   }
   const Eigen::Vector3d reading(r.x, r.y, r.z);
@@ -296,8 +294,8 @@ void GuideRun::write_calibration(const calibration::GravityNormResult& fit) {
                           {"target_bias_mg", o_.target_bias_mg},
                           {"target_scale", o_.target_scale},
                           {"target_reached", session_->target_reached()}};
-  io::write_calibration(o_.out, cal);
-  if (record_) record_->commit();
+  checked_output(io::write_calibration(o_.out, cal));
+  if (record_) checked_output(record_->commit());
 }
 
 int GuideRun::finish() {

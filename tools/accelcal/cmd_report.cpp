@@ -169,7 +169,8 @@ struct PoseResiduals {
 };
 
 ReportData read_report_inputs(const ReportOptions& o) {
-  ReportData d{o, io::read_calibration(o.cal), read_input_recording(o.input, "report", o.in)};
+  ReportData d{o, checked_input(io::read_calibration(o.cal)),
+               read_input_recording(o.input, "report", o.in)};
   require_same_axes(d.rec.axes(), d.rec.source, d.cal.axes, o.cal);
   if (d.cal.axes == 3 && std::abs(d.cal.three.correction.determinant()) == 0.0)
     throw ToolError(kExitBadInput, o.cal + ": the correction matrix is singular");
@@ -325,7 +326,7 @@ int run_report(const ReportOptions& o) {
   const PoseResiduals r = pose_residuals(d, calibrate);
   const std::string plots =
       recording_plot(d) + norm_plot(d, calibrate) + residual_plot(d, r) + poses_plot(d, r);
-  io::write_file_atomically(o.out, report_page(d, r, plots));
+  checked_output(io::write_file_atomically(o.out, report_page(d, r, plots)));
   std::cerr << "report: " << d.poses.size() << " poses, " << d.rec.size() << " samples -> "
             << io::output_display_name(o.out) << "\n";
   return kExitOk;

@@ -178,17 +178,17 @@ int run_simulate(const SimulateOptions& o) {
       "pose = -1 marks samples taken while the device was carried between poses",
       io::full_scale_comment({-sensor.clip_limit(), sensor.clip_limit()})};
   if (o.out != "-") comments.push_back("true parameters: " + truth_path);
-  io::AtomicOutput out(o.out);
+  io::AtomicOutput out = checked_output(io::AtomicOutput::open(o.out));
   const bool temperature = motion.temp_per_s != 0.0 || o.bias_tc != 0.0;
   io::RecordingWriter writer(out, simulated_layout(o, axes, temperature), comments);
   for (const sim::Sample& s : samples)
-    writer.write(recording_row(s, o.mode == "fixture", axes, angles));
+    checked_output(writer.write(recording_row(s, o.mode == "fixture", axes, angles)));
 
   // The truth first: if it cannot be written, the recording is not left
   // half-promised either (its temporary is dropped when `out` is destroyed).
-  io::write_calibration(truth_path,
-                        simulated_truth(o, sensor, motion, nominal.size(), samples.size()));
-  out.commit();
+  checked_output(io::write_calibration(
+      truth_path, simulated_truth(o, sensor, motion, nominal.size(), samples.size())));
+  checked_output(out.commit());
   std::cerr << "simulate: " << samples.size() << " samples, " << nominal.size() << " poses, "
             << axes << "-axis '" << o.preset << "' (" << o.mode << ") -> "
             << (o.out == "-" ? std::string("<stdout>") : o.out) << "; truth -> " << truth_path

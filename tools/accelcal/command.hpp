@@ -5,8 +5,11 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
+
+#include "accelcal/expected.hpp"
 
 // CLI11 only by name: the files that register options include <CLI/CLI.hpp>,
 // the rest of the tool does not compile it (docs/development.md, "CI").
@@ -35,6 +38,24 @@ class ToolError : public std::runtime_error {
  private:
   ExitCode code_;
 };
+
+/// The value of `result`, else ToolError(code) with the Error's message.
+template <typename T>
+T value_or_exit(ExitCode code, Expected<T>&& result) {
+  if (!result.ok()) throw ToolError(code, result.error().message());
+  if constexpr (!std::is_void_v<T>) return std::move(result).value();
+}
+/// The exit code is the call site's: what reads the user's input (a
+/// recording, a calibration) fails with 2, what writes an output with 4,
+/// whatever the Error's code.
+template <typename T>
+T checked_input(Expected<T> result) {
+  return value_or_exit(kExitBadInput, std::move(result));
+}
+template <typename T>
+T checked_output(Expected<T> result) {
+  return value_or_exit(kExitDevice, std::move(result));
+}
 
 /// A subcommand registers its options on `app` and returns what runs it.
 using Runner = std::function<int()>;

@@ -7,7 +7,6 @@
 #include <iostream>
 
 #include "accelcal/calibration/robust_fit.hpp"
-#include "accelcal/io/errors.hpp"
 #include "accelcal/version.hpp"
 #include "command.hpp"
 
@@ -61,12 +60,6 @@ int main(int argc, char** argv) {
     } catch (const ToolError& e) {
       std::cerr << "error: " << e.what() << "\n";
       return e.code();
-    } catch (const accelcal::io::InputError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const accelcal::io::OutputError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return kExitDevice;
     } catch (const std::exception& e) {
       std::cerr << "error: internal error (a bug in accelcal, please report it): " << e.what()
                 << "\n";

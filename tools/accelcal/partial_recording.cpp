@@ -4,36 +4,32 @@
 #include <algorithm>
 #include <cmath>
 
-#include "accelcal/io/errors.hpp"
+#include "command.hpp"
 
 namespace accelcal::tool {
 
 PartialRecording::PartialRecording(const std::string& path, const io::RecordingLayout& layout,
                                    const std::vector<std::string>& comments, double rate_hz)
-    : out_(path, io::AtomicOutput::Mode::kPartial),
+    : out_(checked_output(io::AtomicOutput::open(path, io::AtomicOutput::Mode::kPartial))),
       writer_(out_, layout, comments),
       flush_every_(static_cast<std::uint64_t>(std::max(1.0, std::floor(rate_hz / 4.0)))) {}
 
-void PartialRecording::write(const Reading& r) {
-  try {
-    writer_.write(recording_row(r));
-    ++written_;
-    if (written_ % flush_every_ == 0) {
-      out_.flush();
-      on_disk_ = written_;
-    }
-  } catch (const io::OutputError&) {
-    failed_ = true;
-    throw;
+Expected<void> PartialRecording::write(const Reading& r) {
+  Expected<void> done = writer_.write(recording_row(r));
+  if (done.ok()) ++written_;
+  if (done.ok() && written_ % flush_every_ == 0) {
+    done = out_.flush();
+    if (done.ok()) on_disk_ = written_;
   }
+  failed_ = failed_ || !done.ok();
+  return done;
 }
 
 std::uint64_t PartialRecording::keep() noexcept {
   if (!failed_) {
-    try {
-      out_.flush();
+    if (out_.flush().ok()) {
       on_disk_ = written_;
-    } catch (const io::OutputError&) {
+    } else {
       failed_ = true;  // the file ends at the previous flush
     }
   }
@@ -41,8 +37,8 @@ std::uint64_t PartialRecording::keep() noexcept {
   return on_disk_;
 }
 
-void PartialRecording::commit() {
-  out_.commit();
+Expected<void> PartialRecording::commit() {
+  return out_.commit();
 }
 
 }  // namespace accelcal::tool

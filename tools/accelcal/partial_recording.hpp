@@ -18,19 +18,19 @@ namespace accelcal::tool {
 
 class PartialRecording {
  public:
-  /// Creates OUT.partial and writes the header. Throws io::OutputError.
+  /// Creates OUT.partial and writes the header. Throws ToolError (exit 4).
   PartialRecording(const std::string& path, const io::RecordingLayout& layout,
                    const std::vector<std::string>& comments, double rate_hz);
 
   /// Appends a row; every quarter second of samples the rows go to the OS.
-  /// Throws io::OutputError when writing fails: OUT.partial then ends at
-  /// the last flush (keep() says how many samples that is).
-  void write(const Reading& r);
+  /// The Error when writing fails: OUT.partial then ends at the last
+  /// flush (keep() says how many samples that is).
+  Expected<void> write(const Reading& r);
   /// After a stop: flushes what it still can and keeps OUT.partial if it
   /// holds a sample (else removes it). Returns the samples it holds.
   std::uint64_t keep() noexcept;
-  /// Complete: renamed to OUT. Throws io::OutputError.
-  void commit();
+  /// Complete: renamed to OUT.
+  Expected<void> commit();
 
   const std::string& working_path() const noexcept { return out_.working_path(); }
   std::uint64_t samples_written() const noexcept { return written_; }

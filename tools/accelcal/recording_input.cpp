@@ -51,7 +51,8 @@ void print_messages(const std::vector<std::string>& notes,
 }  // namespace
 
 io::RecordingReader open_input_reader(const std::string& input, const InputOptions& options) {
-  io::RecordingReader reader(input, options.read_options());
+  io::RecordingReader reader =
+      checked_input(io::RecordingReader::open(input, options.read_options()));
   for (const std::string& n : reader.notes()) std::cerr << "note: " << n << "\n";
   return reader;
 }
@@ -59,9 +60,9 @@ io::RecordingReader open_input_reader(const std::string& input, const InputOptio
 io::Recording read_input_recording(const std::string& input, const std::string& command,
                                    const InputOptions& options) {
   Progress bar(command + ": reading");
-  io::Recording rec = io::read_recording(
+  io::Recording rec = checked_input(io::read_recording(
       input, options.read_options(),
-      [&bar](std::uint64_t done, std::optional<std::uint64_t> total) { bar.update(done, total); });
+      [&bar](std::uint64_t done, std::optional<std::uint64_t> total) { bar.update(done, total); }));
   bar.finish();
   print_messages(rec.notes, rec.warnings);
   if (rec.size() == 0)

@@ -13,6 +13,7 @@
 
 #include "accelcal/io/csv_writer.hpp"
 #include "accelcal/io/errors.hpp"
+#include "accelcal/io/failure.hpp"
 #include "accelcal/io/input.hpp"
 #include "accelcal/io/output.hpp"
 
@@ -42,7 +43,7 @@ constexpr const char* kKeys2[] = {
     "a_x_sigma", "b_x_sigma", "alpha_deg_sigma", "a_z_sigma", "b_z_sigma", "beta_deg_sigma"};
 constexpr const char* kKeys3[] = {"bias", "bias_sigma", "scale", "scale_sigma", "correction"};
 
-// Thrown inside the parser and turned into an InputError with the file name.
+// Thrown inside the parser and turned into an Error with the file name.
 struct Refusal {
   std::string problem;
 };
@@ -301,12 +302,14 @@ namespace {
   const std::size_t at = detail.find("column ");
   const std::size_t colon = at == std::string::npos ? at : detail.find(": ", at);
   if (colon != std::string::npos) detail = detail.substr(colon + 2);
-  throw InputError(name, line, fmt::format("invalid JSON at column {}: {}", column, detail));
+  throw impl::Failure(
+      impl::input_error(name, line, fmt::format("invalid JSON at column {}: {}", column, detail)));
 }
 
 Json parse_json(const std::string& text, const std::string& name) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
-    throw InputError(name, 1, "empty file: expected a calibration JSON object");
+    throw impl::Failure(
+        impl::input_error(name, 1, "empty file: expected a calibration JSON object"));
   }
   try {
     return Json::parse(text, [](int depth, Json::parse_event_t, Json&) {
@@ -314,15 +317,16 @@ Json parse_json(const std::string& text, const std::string& name) {
       return true;
     });
   } catch (const TooDeep&) {
-    throw InputError(name, fmt::format("JSON nested more than {} levels deep: not a calibration "
-                                       "file",
-                                       kMaxJsonDepth));
+    throw impl::Failure(impl::input_error(
+        name, fmt::format("JSON nested more than {} levels deep: not a calibration file",
+                          kMaxJsonDepth)));
   } catch (const nlohmann::json::out_of_range& e) {
     // nlohmann's only out_of_range while parsing: a number beyond double.
     std::string detail = e.what();
     const std::size_t close = detail.find("] ");
     if (close != std::string::npos) detail = detail.substr(close + 2);
-    throw InputError(name, "invalid JSON: " + detail + " (not a finite number)");
+    throw impl::Failure(
+        impl::input_error(name, "invalid JSON: " + detail + " (not a finite number)"));
   } catch (const nlohmann::json::parse_error& e) {
     throw_parse_error(e, text, name);
   }
@@ -394,9 +398,8 @@ void parse_parameters(const Json& j, CalibrationFile& cal) {
   }
 }
 
-}  // namespace
-
-CalibrationFile parse_calibration(const std::string& text, const std::string& name) {
+// parse_calibration, throwing a Failure.
+CalibrationFile parse_checked(const std::string& text, const std::string& name) {
   const Json j = parse_json(text, name);
   CalibrationFile cal;
   try {
@@ -411,13 +414,20 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& na
       if (!is_known(it.key(), cal.axes)) cal.extra[it.key()] = it.value();
     }
   } catch (const Refusal& r) {
-    throw InputError(name, r.problem);
+    throw impl::Failure(impl::input_error(name, r.problem));
   }
   return cal;
 }
 
-CalibrationFile read_calibration(const std::string& path) {
-  return parse_calibration(read_whole_file(path), input_display_name(path));
+}  // namespace
+
+Expected<CalibrationFile> parse_calibration(const std::string& text, const std::string& name) {
+  return impl::guarded([&] { return parse_checked(text, name); });
+}
+
+Expected<CalibrationFile> read_calibration(const std::string& path) {
+  ACCELCAL_TRY_ASSIGN(const std::string text, read_whole_file(path));
+  return parse_calibration(text, input_display_name(path));
 }
 
 Json calibration_to_json(const CalibrationFile& cal) {
@@ -480,9 +490,9 @@ std::string calibration_to_text(const CalibrationFile& cal) {
   return calibration_to_json(cal).dump(2) + "\n";
 }
 
-void write_calibration(const std::string& path, const CalibrationFile& cal) {
+Expected<void> write_calibration(const std::string& path, const CalibrationFile& cal) {
   const std::string text = calibration_to_text(cal);
-  write_file_atomically(path, text);
+  return write_file_atomically(path, text);
 }
 
 }  // namespace accelcal::io

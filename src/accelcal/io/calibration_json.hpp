@@ -11,6 +11,8 @@
 #include <optional>
 #include <string>
 
+#include "accelcal/expected.hpp"
+
 namespace accelcal::io {
 
 inline constexpr const char* kCalibrationFormat = "accelcal-calibration";
@@ -83,19 +85,22 @@ std::optional<BiasDrift> bias_drift(const CalibrationFile& cal);
 /// read_calibration's messages), or "" when it is fine.
 std::string calibration_problem(const CalibrationFile& cal);
 
-/// Parses and checks; `name` is the file name used in messages. Throws
-/// InputError ("NAME:LINE: invalid JSON ..." or "NAME: <problem>").
-CalibrationFile parse_calibration(const std::string& text, const std::string& name);
-/// Reads `path` ("-" = stdin) and parses it.
-CalibrationFile read_calibration(const std::string& path);
+/// Parses and checks; `name` is the file name used in messages.
+/// kInvalidArgument "NAME:LINE: invalid JSON ..." or "NAME: <problem>".
+Expected<CalibrationFile> parse_calibration(const std::string& text, const std::string& name);
+/// Reads `path` ("-" = stdin) and parses it; kUnavailable when it cannot be
+/// read.
+Expected<CalibrationFile> read_calibration(const std::string& path);
 
 /// The JSON object (known keys first, in contract order, then `extra`).
 /// Throws std::invalid_argument when calibration_problem(cal) is not empty:
-/// accelcal never writes a file it would refuse to read.
+/// accelcal never writes a file it would refuse to read, and a caller that
+/// tries is a bug (a broken precondition, not an Error).
 nlohmann::ordered_json calibration_to_json(const CalibrationFile& cal);
 /// Pretty text (2-space indent, trailing newline).
 std::string calibration_to_text(const CalibrationFile& cal);
-/// Writes `path` ("-" = stdout) atomically. OutputError on failure.
-void write_calibration(const std::string& path, const CalibrationFile& cal);
+/// Writes `path` ("-" = stdout) atomically (write_file_atomically's Errors);
+/// std::invalid_argument as calibration_to_json.
+Expected<void> write_calibration(const std::string& path, const CalibrationFile& cal);
 
 }  // namespace accelcal::io

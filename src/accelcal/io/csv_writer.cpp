@@ -25,7 +25,8 @@ void write_comments(AtomicOutput& out, const std::vector<std::string>& comments)
       if (c[nl] == '\r' && start < c.size() && c[start] == '\n') ++start;
     }
   }
-  out.write(text);
+  // A failure stays in `out` (sticky): the next row, flush or commit returns it.
+  (void)out.write(text);
 }
 
 }  // namespace
@@ -79,10 +80,10 @@ CsvWriter::CsvWriter(AtomicOutput& out, std::vector<std::string> columns,
   }
   header += '\n';
   write_comments(out_, comments);
-  out_.write(header);
+  (void)out_.write(header);  // sticky, as above
 }
 
-void CsvWriter::row(const double* values, std::size_t size) {
+Expected<void> CsvWriter::row(const double* values, std::size_t size) {
   if (size != columns_.size()) {
     throw std::invalid_argument(
         fmt::format("CsvWriter::row: {} values for {} columns", size, columns_.size()));
@@ -103,11 +104,12 @@ void CsvWriter::row(const double* values, std::size_t size) {
     *p++ = ',';
   }
   p[-1] = '\n';
-  out_.write(buf, static_cast<std::size_t>(p - buf));
+  ACCELCAL_TRY(out_.write(buf, static_cast<std::size_t>(p - buf)));
   ++rows_;
+  return {};
 }
 
-void CsvWriter::columns(const std::vector<const std::vector<double>*>& cols) {
+Expected<void> CsvWriter::columns(const std::vector<const std::vector<double>*>& cols) {
   if (cols.size() != columns_.size()) {
     throw std::invalid_argument("CsvWriter::columns: wrong number of columns");
   }
@@ -118,8 +120,9 @@ void CsvWriter::columns(const std::vector<const std::vector<double>*>& cols) {
   std::vector<double> r(cols.size());
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = 0; j < cols.size(); ++j) r[j] = (*cols[j])[i];
-    row(r);
+    ACCELCAL_TRY(row(r));
   }
+  return {};
 }
 
 RecordingWriter::RecordingWriter(AtomicOutput& out, const RecordingLayout& layout,
@@ -133,7 +136,7 @@ RecordingWriter::RecordingWriter(AtomicOutput& out, const RecordingLayout& layou
   CsvWriter header(out_, names, comments);  // writes comments and header only
 }
 
-void RecordingWriter::write(const Sample& s) {
+Expected<void> RecordingWriter::write(const Sample& s) {
   char buf[kColumnCount * (kMaxNumber + 1)];
   char* p = buf;
   for (Column c : cols_) {
@@ -145,22 +148,24 @@ void RecordingWriter::write(const Sample& s) {
     *p++ = ',';
   }
   p[-1] = '\n';
-  out_.write(buf, static_cast<std::size_t>(p - buf));
+  ACCELCAL_TRY(out_.write(buf, static_cast<std::size_t>(p - buf)));
   ++rows_;
+  return {};
 }
 
-void write_recording(AtomicOutput& out, const Recording& rec,
-                     const std::vector<std::string>& comments) {
+Expected<void> write_recording(AtomicOutput& out, const Recording& rec,
+                               const std::vector<std::string>& comments) {
   RecordingWriter w(out, rec.layout, comments);
   const std::size_t n = rec.size();
-  for (std::size_t i = 0; i < n; ++i) w.write(rec.sample(i));
+  for (std::size_t i = 0; i < n; ++i) ACCELCAL_TRY(w.write(rec.sample(i)));
+  return out.state();  // the header's write, for an empty recording
 }
 
-void write_recording(const std::string& path, const Recording& rec,
-                     const std::vector<std::string>& comments) {
-  AtomicOutput out(path);
-  write_recording(out, rec, comments);
-  out.commit();
+Expected<void> write_recording(const std::string& path, const Recording& rec,
+                               const std::vector<std::string>& comments) {
+  ACCELCAL_TRY_ASSIGN(AtomicOutput out, AtomicOutput::open(path));
+  ACCELCAL_TRY(write_recording(out, rec, comments));
+  return out.commit();
 }
 
 }  // namespace accelcal::io

@@ -26,7 +26,8 @@ std::string format_double(double v);
 char* format_fixed(char* buf, double v, int decimals) noexcept;
 
 /// A CSV with fixed columns: optional "# " comment lines, the header, rows.
-/// The comments and header are written by the constructor.
+/// The comments and header are written by the constructor; a failure there
+/// stays in `out` (AtomicOutput's sticky Error), returned by the first row().
 class CsvWriter {
  public:
   /// `columns` must be non-empty names without ',', '"', CR, LF, not starting
@@ -36,13 +37,18 @@ class CsvWriter {
             const std::vector<std::string>& comments = {});
 
   /// One row; `size` must equal the column count (std::invalid_argument).
-  void row(const double* values, std::size_t size);
-  void row(std::initializer_list<double> values) { row(values.begin(), values.size()); }
-  void row(const std::vector<double>& values) { row(values.data(), values.size()); }
+  /// The Error is the output's (AtomicOutput::write).
+  Expected<void> row(const double* values, std::size_t size);
+  Expected<void> row(std::initializer_list<double> values) {
+    return row(values.begin(), values.size());
+  }
+  Expected<void> row(const std::vector<double>& values) {
+    return row(values.data(), values.size());
+  }
 
   /// Writes column vectors as rows; all must have the column count's number
   /// of vectors and equal lengths.
-  void columns(const std::vector<const std::vector<double>*>& cols);
+  Expected<void> columns(const std::vector<const std::vector<double>*>& cols);
 
   /// Per column: digits after the point (format_fixed), or −1 for the
   /// shortest round-trip form (the default for every column).
@@ -64,9 +70,10 @@ class CsvWriter {
 /// pose as an integer. Used by simulate and capture.
 class RecordingWriter {
  public:
+  /// Writes the comments and header as CsvWriter does (a failure sticky).
   RecordingWriter(AtomicOutput& out, const RecordingLayout& layout,
                   const std::vector<std::string>& comments = {});
-  void write(const Sample& s);
+  Expected<void> write(const Sample& s);
   std::size_t rows_written() const noexcept { return rows_; }
 
  private:
@@ -76,9 +83,9 @@ class RecordingWriter {
 };
 
 /// A whole recording to `out` (not committed) or to `path` (committed).
-void write_recording(AtomicOutput& out, const Recording& rec,
-                     const std::vector<std::string>& comments = {});
-void write_recording(const std::string& path, const Recording& rec,
-                     const std::vector<std::string>& comments = {});
+Expected<void> write_recording(AtomicOutput& out, const Recording& rec,
+                               const std::vector<std::string>& comments = {});
+Expected<void> write_recording(const std::string& path, const Recording& rec,
+                               const std::vector<std::string>& comments = {});
 
 }  // namespace accelcal::io

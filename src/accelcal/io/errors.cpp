@@ -2,26 +2,33 @@
 #include "accelcal/io/errors.hpp"
 
 #include <fmt/format.h>
+#include <cerrno>
 #include <cstring>
 
-namespace accelcal::io {
-namespace {
+#include "accelcal/io/failure.hpp"
 
-std::string format_input(const std::string& file, long long line, const std::string& problem) {
-  if (line > 0) return fmt::format("{}:{}: {}", file, line, problem);
-  return file + ": " + problem;
+namespace accelcal::io {
+
+namespace impl {
+
+Error input_error(const std::string& file, long long line, const std::string& problem) {
+  if (line > 0)
+    return Error(StatusCode::kInvalidArgument, fmt::format("{}:{}: {}", file, line, problem));
+  return Error(StatusCode::kInvalidArgument, fmt::format("{}: {}", file, problem));
 }
 
-}  // namespace
+Error file_error(const std::string& file, const std::string& action, int errnum) {
+  const bool full = errnum == ENOSPC || errnum == EDQUOT || errnum == EFBIG;
+  const StatusCode code = full ? StatusCode::kResourceExhausted : StatusCode::kUnavailable;
+  if (errnum == 0) return file_error(code, file, action);
+  return Error(code, fmt::format("{}: cannot {}: {}", file, action, std::strerror(errnum)));
+}
 
-InputError::InputError(std::string file, long long line, std::string problem)
-    : IoError(format_input(file, line, problem), file), line_(line), problem_(std::move(problem)) {}
+Error file_error(StatusCode code, const std::string& file, const std::string& action) {
+  return Error(code, fmt::format("{}: cannot {}", file, action));
+}
 
-OutputError::OutputError(std::string file, const std::string& action, int errnum)
-    : IoError(file + ": cannot " + action +
-                  (errnum != 0 ? std::string(": ") + std::strerror(errnum) : std::string()),
-              file),
-      errnum_(errnum) {}
+}  // namespace impl
 
 std::string input_display_name(const std::string& path) {
   return path == "-" ? "<stdin>" : path;

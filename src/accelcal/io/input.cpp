@@ -11,27 +11,29 @@
 #include <utility>
 
 #include "accelcal/io/errors.hpp"
+#include "accelcal/io/failure.hpp"
 
 namespace accelcal::io {
 
-InputFile::InputFile(const std::string& path) : name_(input_display_name(path)) {
+Expected<InputFile> InputFile::open(const std::string& path) {
+  InputFile f;
+  f.name_ = input_display_name(path);
   if (path == "-") {
-    fd_ = STDIN_FILENO;
+    f.fd_ = STDIN_FILENO;
   } else {
-    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd_ < 0) throw InputError(name_, std::string("cannot open: ") + std::strerror(errno));
-    owns_fd_ = true;
+    f.fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (f.fd_ < 0) return impl::file_error(f.name_, "open", errno);
+    f.owns_fd_ = true;
   }
   struct stat st {};
-  if (::fstat(fd_, &st) == 0) {
+  if (::fstat(f.fd_, &st) == 0) {
     // A directory opens fine on Linux and only fails at read(); say it plainly.
     if (S_ISDIR(st.st_mode)) {
-      if (owns_fd_) ::close(fd_);
-      fd_ = -1;
-      throw InputError(name_, "cannot read: is a directory");
+      return impl::file_error(StatusCode::kUnavailable, f.name_, "read: is a directory");
     }
-    if (S_ISREG(st.st_mode)) size_hint_ = static_cast<std::uint64_t>(st.st_size);
+    if (S_ISREG(st.st_mode)) f.size_hint_ = static_cast<std::uint64_t>(st.st_size);
   }
+  return f;
 }
 
 InputFile InputFile::from_string(std::string text, std::string name) {
@@ -67,7 +69,7 @@ InputFile::~InputFile() {
   if (owns_fd_ && fd_ >= 0) ::close(fd_);
 }
 
-std::size_t InputFile::read(char* buffer, std::size_t size) {
+Expected<std::size_t> InputFile::read(char* buffer, std::size_t size) {
   if (fd_ < 0) {
     const std::size_t n = std::min(size, text_.size() - text_pos_);
     std::memcpy(buffer, text_.data() + text_pos_, n);
@@ -78,17 +80,17 @@ std::size_t InputFile::read(char* buffer, std::size_t size) {
     const ssize_t n = ::read(fd_, buffer, size);
     if (n >= 0) return static_cast<std::size_t>(n);
     if (errno == EINTR) continue;
-    throw InputError(name_, std::string("cannot read: ") + std::strerror(errno));
+    return impl::file_error(name_, "read", errno);
   }
 }
 
-std::string read_whole_file(const std::string& path) {
-  InputFile in(path);
+Expected<std::string> read_whole_file(const std::string& path) {
+  ACCELCAL_TRY_ASSIGN(InputFile in, InputFile::open(path));
   std::string text;
   if (auto hint = in.size_hint()) text.reserve(static_cast<std::size_t>(*hint));
   char block[65536];
   for (;;) {
-    const std::size_t n = in.read(block, sizeof block);
+    ACCELCAL_TRY_ASSIGN(const std::size_t n, in.read(block, sizeof block));
     if (n == 0) break;
     text.append(block, n);
   }

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // accelcal::io: InputFile, a file or stdin read in large blocks (one read(2)
-// each, for the CSV reader's speed), errors as InputError naming the file.
-// See docs/performance.md, "Recording CSV".
+// each, for the CSV reader's speed); its Errors name the file (codes in
+// accelcal/io/errors.hpp). See docs/performance.md, "Recording CSV".
 #pragma once
 
 #include <cstddef>
@@ -9,13 +9,16 @@
 #include <optional>
 #include <string>
 
+#include "accelcal/expected.hpp"
+
 namespace accelcal::io {
 
 class InputFile {
  public:
-  /// Opens `path` ("-" = stdin). Throws InputError "FILE: cannot open: ..."
-  /// when it does not exist or cannot be opened, and "FILE: is a directory".
-  explicit InputFile(const std::string& path);
+  /// Opens `path` ("-" = stdin). kUnavailable "FILE: cannot open: ..." when
+  /// it does not exist or cannot be opened, "FILE: cannot read: is a
+  /// directory" for a folder.
+  static Expected<InputFile> open(const std::string& path);
   /// Reads from memory instead (tests, text already in hand); `name` is used
   /// in messages. The text is copied.
   static InputFile from_string(std::string text, std::string name);
@@ -27,8 +30,8 @@ class InputFile {
   ~InputFile();
 
   /// Up to `size` bytes into `buffer`; 0 only at the end. Retries EINTR.
-  /// Throws InputError "FILE: cannot read: ..." on a read error.
-  std::size_t read(char* buffer, std::size_t size);
+  /// kUnavailable "FILE: cannot read: ..." on a read error.
+  Expected<std::size_t> read(char* buffer, std::size_t size);
 
   /// The name for messages ("<stdin>" for "-").
   const std::string& name() const noexcept { return name_; }
@@ -47,6 +50,6 @@ class InputFile {
 
 /// The whole content of `path` ("-" = stdin), for small files such as a
 /// calibration JSON. Errors as for InputFile.
-std::string read_whole_file(const std::string& path);
+Expected<std::string> read_whole_file(const std::string& path);
 
 }  // namespace accelcal::io

@@ -15,6 +15,7 @@
 
 #include "accelcal/io/csv_writer.hpp"
 #include "accelcal/io/errors.hpp"
+#include "accelcal/io/failure.hpp"
 #include "accelcal/io/input.hpp"
 #include "accelcal/io/recording.hpp"
 
@@ -354,22 +355,25 @@ bool row_is_numeric(const Header& h, const std::string& row) {
   }
 }
 
-void check_options(const ReadOptions& o, const std::string& file) {
+// Why `o` cannot be used, or "".
+std::string options_problem(const ReadOptions& o) {
   if (o.rate && !(std::isfinite(*o.rate) && *o.rate > 0.0))
-    throw InputError(file, "--rate must be a positive number of samples per second, not " +
-                               format_double(*o.rate));
+    return "--rate must be a positive number of samples per second, not " + format_double(*o.rate);
   if (o.columns.size() > 3)
-    throw InputError(file, fmt::format("--columns names 1, 2 or 3 axis columns (X, X,Z or X,Y,Z), "
-                                       "not {}",
-                                       o.columns.size()));
+    return fmt::format("--columns names 1, 2 or 3 axis columns (X, X,Z or X,Y,Z), not {}",
+                       o.columns.size());
   for (std::size_t i = 0; i < o.columns.size(); ++i) {
-    if (o.columns[i].empty()) throw InputError(file, "--columns has an empty name");
+    if (o.columns[i].empty()) return "--columns has an empty name";
     for (std::size_t j = 0; j < i; ++j)
-      if (o.columns[i] == o.columns[j])
-        throw InputError(file, "--columns names '" + o.columns[i] + "' twice");
+      if (o.columns[i] == o.columns[j]) return "--columns names '" + o.columns[i] + "' twice";
   }
-  if (o.skip_lines && *o.skip_lines < 0)
-    throw InputError(file, "--skip-lines must not be negative");
+  if (o.skip_lines && *o.skip_lines < 0) return "--skip-lines must not be negative";
+  return {};
+}
+
+void check_options(const ReadOptions& o, const std::string& file) {
+  if (std::string problem = options_problem(o); !problem.empty())
+    throw impl::Failure(impl::input_error(file, problem));
 }
 
 }  // namespace
@@ -545,6 +549,7 @@ struct RecordingReader::Impl {
   }
 
   InputFile in;
+  std::optional<Error> failed;  // the first, returned again by later calls
   std::vector<char> buf;
   std::size_t pos = 0;  // start of the unread bytes in buf
   std::size_t end = 0;  // end of the valid bytes in buf
@@ -572,7 +577,7 @@ struct RecordingReader::Impl {
   double prev_t = 0.0;
 
   [[noreturn]] void fail(const std::string& problem) const {
-    throw InputError(in.name(), line_no, problem);
+    throw impl::Failure(impl::input_error(in.name(), line_no, problem));
   }
 
   void refill() {
@@ -590,7 +595,7 @@ struct RecordingReader::Impl {
       }
       buf.resize(buf.size() * 2);
     }
-    const std::size_t n = in.read(buf.data() + end, buf.size() - end);
+    const std::size_t n = impl::value_or_throw(in.read(buf.data() + end, buf.size() - end));
     if (n == 0) eof = true;
     end += n;
   }
@@ -665,7 +670,7 @@ struct RecordingReader::Impl {
     h.line = line_no;
     const bool search = !h.problem.empty() && !options.skip_lines;
     if (search) h = search_header(std::move(h));
-    if (!h.problem.empty()) throw InputError(in.name(), h.line, h.problem);
+    if (!h.problem.empty()) throw impl::Failure(impl::input_error(in.name(), h.line, h.problem));
     use_header(std::move(h), search);
   }
 
@@ -856,15 +861,21 @@ struct RecordingReader::Impl {
   }
 };
 
-RecordingReader::RecordingReader(const std::string& path, const ReadOptions& options)
-    : impl_(std::make_unique<Impl>(InputFile(path), options)) {}
-
 RecordingReader::RecordingReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-RecordingReader RecordingReader::from_string(std::string text, std::string name,
-                                             const ReadOptions& options) {
-  return RecordingReader(
-      std::make_unique<Impl>(InputFile::from_string(std::move(text), std::move(name)), options));
+Expected<RecordingReader> RecordingReader::open(const std::string& path,
+                                                const ReadOptions& options) {
+  ACCELCAL_TRY_ASSIGN(InputFile in, InputFile::open(path));
+  return impl::guarded(
+      [&] { return RecordingReader(std::make_unique<Impl>(std::move(in), options)); });
+}
+
+Expected<RecordingReader> RecordingReader::from_string(std::string text, std::string name,
+                                                       const ReadOptions& options) {
+  return impl::guarded([&] {
+    return RecordingReader(
+        std::make_unique<Impl>(InputFile::from_string(std::move(text), std::move(name)), options));
+  });
 }
 
 RecordingReader::RecordingReader(RecordingReader&&) noexcept = default;
@@ -889,8 +900,14 @@ const std::optional<FullScale>& RecordingReader::full_scale() const noexcept {
 const std::string& RecordingReader::source() const noexcept {
   return impl_->in.name();
 }
-bool RecordingReader::next(Sample& out) {
-  return impl_->next(out);
+Expected<bool> RecordingReader::next(Sample& out) {
+  if (impl_->failed) return *impl_->failed;
+  try {
+    return impl_->next(out);
+  } catch (impl::Failure& e) {
+    impl_->failed = e.error();
+    return std::move(e.error());
+  }
 }
 long long RecordingReader::line() const noexcept {
   return impl_->line_no;
@@ -902,7 +919,7 @@ std::optional<std::uint64_t> RecordingReader::size_hint() const noexcept {
   return impl_->in.size_hint();
 }
 
-std::size_t RecordingReader::next_chunk(Recording& chunk, std::size_t max_rows) {
+Expected<std::size_t> RecordingReader::next_chunk(Recording& chunk, std::size_t max_rows) {
   if (chunk.source != source()) chunk.source = source();
   chunk.layout = impl_->layout;
   chunk.warnings = impl_->warnings;
@@ -917,7 +934,9 @@ std::size_t RecordingReader::next_chunk(Recording& chunk, std::size_t max_rows) 
   chunk.reserve(std::min<std::size_t>(max_rows, std::size_t{1} << 16));  // max_rows may be huge
   Sample s;
   std::size_t n = 0;
-  while (n < max_rows && impl_->next(s)) {
+  while (n < max_rows) {
+    ACCELCAL_TRY_ASSIGN(const bool more, next(s));
+    if (!more) break;
     chunk.push_back(s);
     ++n;
   }
@@ -950,8 +969,10 @@ void sort_by_time(Recording& rec) {
 
 }  // namespace
 
-Recording read_recording(RecordingReader& reader, const ReadProgress& progress) {
-  reader.impl_->sorts = true;
+Expected<Recording> read_recording(RecordingReader& reader, const ReadProgress& progress) {
+  RecordingReader::Impl& r = *reader.impl_;
+  if (r.failed) return *r.failed;
+  r.sorts = true;
   Recording rec;
   rec.source = reader.source();
   rec.layout = reader.layout();
@@ -959,7 +980,14 @@ Recording read_recording(RecordingReader& reader, const ReadProgress& progress) 
   constexpr std::size_t kProbeRows = 4096;
   Sample s;
   constexpr std::size_t kProgressRows = 1 << 16;
-  while (reader.next(s)) {
+  // The parser's own next(), inside one try: no Expected per row.
+  for (;;) {
+    try {
+      if (!r.next(s)) break;
+    } catch (impl::Failure& e) {
+      r.failed = e.error();
+      return std::move(e.error());
+    }
     rec.push_back(s);
     if (progress && rec.size() % kProgressRows == 0) {
       progress(reader.bytes_consumed(), reader.size_hint());
@@ -984,18 +1012,20 @@ Recording read_recording(RecordingReader& reader, const ReadProgress& progress) 
   return rec;
 }
 
-Recording read_recording(const std::string& path, const ReadProgress& progress) {
+Expected<Recording> read_recording(const std::string& path, const ReadProgress& progress) {
   return read_recording(path, ReadOptions{}, progress);
 }
 
-Recording read_recording(const std::string& path, const ReadOptions& options,
-                         const ReadProgress& progress) {
-  RecordingReader reader(path, options);
+Expected<Recording> read_recording(const std::string& path, const ReadOptions& options,
+                                   const ReadProgress& progress) {
+  ACCELCAL_TRY_ASSIGN(RecordingReader reader, RecordingReader::open(path, options));
   return read_recording(reader, progress);
 }
 
-Recording parse_recording(std::string text, std::string name, const ReadOptions& options) {
-  RecordingReader reader = RecordingReader::from_string(std::move(text), std::move(name), options);
+Expected<Recording> parse_recording(std::string text, std::string name,
+                                    const ReadOptions& options) {
+  ACCELCAL_TRY_ASSIGN(RecordingReader reader,
+                      RecordingReader::from_string(std::move(text), std::move(name), options));
   return read_recording(reader);
 }
 

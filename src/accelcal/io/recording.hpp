@@ -2,7 +2,8 @@
 // accelcal::io: the recording CSV, one parser used two ways: RecordingReader
 // pulls one Sample at a time in constant memory (apply), read_recording()
 // loads a whole file column-wise on top of it (calibrate, report), so both
-// accept and refuse exactly the same. See docs/contract.md, "Recording CSV".
+// accept and refuse exactly the same, with the same Errors (codes in
+// accelcal/io/errors.hpp). See docs/contract.md, "Recording CSV".
 #pragma once
 
 #include <array>
@@ -15,6 +16,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "accelcal/expected.hpp"
 
 namespace accelcal::io {
 
@@ -162,16 +165,17 @@ struct TimeReversal {
 /// input's size (a file; not a pipe). For progress bars.
 using ReadProgress = std::function<void(std::uint64_t done, std::optional<std::uint64_t> total)>;
 
-/// Streaming reader: parses the header in the constructor, then one sample
-/// per next(). Memory stays constant (one block buffer, 1 MiB, larger only
-/// for a longer line). Every problem is an InputError "FILE:LINE: ...".
+/// Streaming reader: parses the header when opened, then one sample per
+/// next(). Memory stays constant (one block buffer, 1 MiB, larger only for
+/// a longer line). Bad content is kInvalidArgument "FILE:LINE: ...", bad
+/// options "FILE: ...", an unreadable file kUnavailable "FILE: cannot ...".
 class RecordingReader {
  public:
   /// Opens `path` ("-" = stdin) and reads up to and including the header.
-  explicit RecordingReader(const std::string& path, const ReadOptions& options = {});
+  static Expected<RecordingReader> open(const std::string& path, const ReadOptions& options = {});
   /// Same over text in memory, named `name` in messages.
-  static RecordingReader from_string(std::string text, std::string name,
-                                     const ReadOptions& options = {});
+  static Expected<RecordingReader> from_string(std::string text, std::string name,
+                                               const ReadOptions& options = {});
 
   RecordingReader(RecordingReader&&) noexcept;
   RecordingReader& operator=(RecordingReader&&) noexcept;
@@ -191,11 +195,12 @@ class RecordingReader {
   /// The file as named in messages.
   const std::string& source() const noexcept;
 
-  /// The next sample into `out`; false at the end of the file.
-  bool next(Sample& out);
+  /// The next sample into `out`; false at the end of the file. The first
+  /// Error ends the reading: later calls return it again.
+  Expected<bool> next(Sample& out);
   /// Up to `max_rows` samples appended to `chunk` (which is cleared first and
   /// gets this reader's layout); returns the number read, 0 at the end.
-  std::size_t next_chunk(Recording& chunk, std::size_t max_rows);
+  Expected<std::size_t> next_chunk(Recording& chunk, std::size_t max_rows);
 
   /// Line number of the last line read (the last sample's, after next()).
   long long line() const noexcept;
@@ -209,17 +214,18 @@ class RecordingReader {
   explicit RecordingReader(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
   // It sorts what it reads, so the reader's warning says so.
-  friend Recording read_recording(RecordingReader& reader, const ReadProgress& progress);
+  friend Expected<Recording> read_recording(RecordingReader& reader, const ReadProgress& progress);
 };
 
 /// The whole recording at `path` ("-" = stdin).
-Recording read_recording(const std::string& path, const ReadProgress& progress = {});
-Recording read_recording(const std::string& path, const ReadOptions& options,
-                         const ReadProgress& progress = {});
+Expected<Recording> read_recording(const std::string& path, const ReadProgress& progress = {});
+Expected<Recording> read_recording(const std::string& path, const ReadOptions& options,
+                                   const ReadProgress& progress = {});
 /// The rest of `reader`'s samples, sorted by time when they were not in
 /// time order (see ReadOptions::time_column).
-Recording read_recording(RecordingReader& reader, const ReadProgress& progress = {});
+Expected<Recording> read_recording(RecordingReader& reader, const ReadProgress& progress = {});
 /// From text in memory (tests, tools that already hold the bytes).
-Recording parse_recording(std::string text, std::string name, const ReadOptions& options = {});
+Expected<Recording> parse_recording(std::string text, std::string name,
+                                    const ReadOptions& options = {});
 
 }  // namespace accelcal::io
