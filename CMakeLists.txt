@@ -22,6 +22,9 @@ option(ACCELCAL_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL}
 option(ACCELCAL_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 # libFuzzer harnesses (preset fuzz, clang only): tests/fuzz/.
 option(ACCELCAL_FUZZ "Build the libFuzzer harnesses fuzz_<target> (clang)" OFF)
+# Each public header compiled on its own (tests/): one build is enough, so the
+# sanitizer and cross presets leave it to the release one.
+option(ACCELCAL_HEADER_CHECKS "Compile every public header on its own" ON)
 # CI sets CI=true; there every warning fails the build.
 if(DEFINED ENV{CI} AND "$ENV{CI}" STREQUAL "true")
   set(_accelcal_werror_default ON)

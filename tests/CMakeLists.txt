@@ -21,20 +21,22 @@ endfunction()
 # Every public core header compiles on its own: one translation unit each,
 # with the core's strict warnings, so a header that forgets an include or
 # leans on another header's includes fails here.
-file(GLOB_RECURSE ACCELCAL_CORE_HEADERS CONFIGURE_DEPENDS
-     ${PROJECT_SOURCE_DIR}/include/accelcal/*.hpp)
-set(_header_tus)
-foreach(header ${ACCELCAL_CORE_HEADERS})
-  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR}/include ${header})
-  string(MAKE_C_IDENTIFIER ${rel} id)
-  set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_compile/${id}.cpp)
-  file(CONFIGURE OUTPUT ${tu} CONTENT "#include \"${rel}\"\n#include \"${rel}\"\nint accelcal_header_${id}();\nint accelcal_header_${id}() { return 0; }\n")
-  list(APPEND _header_tus ${tu})
-endforeach()
-add_library(accelcal_header_compile OBJECT ${_header_tus})
-target_link_libraries(accelcal_header_compile PRIVATE accelcal::core)
-target_compile_options(accelcal_header_compile PRIVATE -fno-exceptions -fno-rtti)
-accelcal_core_warnings(accelcal_header_compile)
+if(ACCELCAL_HEADER_CHECKS)
+  file(GLOB_RECURSE ACCELCAL_CORE_HEADERS CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/include/accelcal/*.hpp)
+  set(_header_tus)
+  foreach(header ${ACCELCAL_CORE_HEADERS})
+    file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR}/include ${header})
+    string(MAKE_C_IDENTIFIER ${rel} id)
+    set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_compile/${id}.cpp)
+    file(CONFIGURE OUTPUT ${tu} CONTENT "#include \"${rel}\"\n#include \"${rel}\"\nint accelcal_header_${id}();\nint accelcal_header_${id}() { return 0; }\n")
+    list(APPEND _header_tus ${tu})
+  endforeach()
+  add_library(accelcal_header_compile OBJECT ${_header_tus})
+  target_link_libraries(accelcal_header_compile PRIVATE accelcal::core)
+  target_compile_options(accelcal_header_compile PRIVATE -fno-exceptions -fno-rtti)
+  accelcal_core_warnings(accelcal_header_compile)
+endif()
 
 add_test(NAME core.includes_only_core_headers
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P

@@ -44,17 +44,11 @@ endif()
 find_package(CLI11 2 REQUIRED)
 accelcal_add_test(test_capture SOURCES test_capture.cpp LIBS accelcal::io)
 accelcal_uses_tool(test_capture)
-accelcal_add_test(
-  test_device_spec SOURCES test_device_spec.cpp ${PROJECT_SOURCE_DIR}/tools/accelcal/device.cpp
-  ${PROJECT_SOURCE_DIR}/tools/accelcal/validators.cpp LIBS accelcal::simulation
-  accelcal::linux_drivers accelcal::calibration CLI11::CLI11 fmt::fmt)
-target_include_directories(test_device_spec PRIVATE ${PROJECT_SOURCE_DIR}/tools/accelcal)
+accelcal_add_test(test_device_spec SOURCES test_device_spec.cpp LIBS accelcal_tool_parts)
 
 # accelcal guide on the simulated device, and the prompts' snapshot.
-accelcal_add_test(test_guide SOURCES test_guide.cpp ${PROJECT_SOURCE_DIR}/tools/accelcal/guide_text.cpp
-                  LIBS accelcal::io accelcal::calibration)
+accelcal_add_test(test_guide SOURCES test_guide.cpp LIBS accelcal_tool_parts)
 accelcal_uses_tool(test_guide)
-target_include_directories(test_guide PRIVATE ${PROJECT_SOURCE_DIR}/tools/accelcal)
 
 # Raw counts, the study's tables, six-side sessions through the tool.
 accelcal_add_test(test_calibrate_any SOURCES test_calibrate_any.cpp LIBS accelcal::io)
