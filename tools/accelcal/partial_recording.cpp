@@ -21,18 +21,13 @@ Expected<void> PartialRecording::write(const Reading& r) {
     done = out_.flush();
     if (done.ok()) on_disk_ = written_;
   }
-  failed_ = failed_ || !done.ok();
   return done;
 }
 
 std::uint64_t PartialRecording::keep() noexcept {
-  if (!failed_) {
-    if (out_.flush().ok()) {
-      on_disk_ = written_;
-    } else {
-      failed_ = true;  // the file ends at the previous flush
-    }
-  }
+  // After a failed write the output refuses to flush: the file then ends at
+  // the previous flush, which on_disk_ counts.
+  if (out_.flush().ok()) on_disk_ = written_;
   out_.keep_partial(on_disk_ > 0);
   return on_disk_;
 }

@@ -41,7 +41,6 @@ class PartialRecording {
   std::uint64_t flush_every_;
   std::uint64_t written_ = 0;
   std::uint64_t on_disk_ = 0;  // samples in OUT.partial at the last flush
-  bool failed_ = false;
 };
 
 }  // namespace accelcal::tool
